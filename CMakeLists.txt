@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.25)
+project(relrad VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RELRAD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RELRAD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(RELRAD_TESTS "Build the tests and benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(RELRAD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies: Debian 12 packages. CGAL must be found last (it prepends its own Find modules).
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMesh REQUIRED CONFIG)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED CONFIG)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CGAL REQUIRED)
+
+set(RELRAD_VERSION ${PROJECT_VERSION})
+
+# The CIE 1931 2-degree colour-matching functions (1 nm, 360-830 nm) are compiled in from the
+# CSV kept beside the spectra code, so the binary needs no data files at run time.
+set(CIE_CSV ${CMAKE_CURRENT_SOURCE_DIR}/radiosity/data/cie1931_2deg_1nm.csv)
+set(CIE_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/cie1931_table.inc)
+file(STRINGS ${CIE_CSV} cie_lines)
+list(POP_FRONT cie_lines)
+set(cie_body "")
+foreach(line IN LISTS cie_lines)
+  string(APPEND cie_body "{${line}},\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CIE_INC} CONTENT "${cie_body}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CIE_CSV})
+
+function(relrad_library name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  add_library(relrad_${name} STATIC ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/io/main/empty.cpp)
+  target_include_directories(relrad_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                   ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_definitions(relrad_${name} PUBLIC RELRAD_VERSION="${RELRAD_VERSION}")
+endfunction()
+
+# Core: mesh <- radiosity <- view. Only io touches files and formats.
+relrad_library(mesh)
+target_link_libraries(relrad_mesh PUBLIC Eigen3::Eigen OpenMeshCore OpenMeshTools embree TBB::tbb
+                                  PRIVATE CGAL::CGAL)
+relrad_library(radiosity)
+target_link_libraries(relrad_radiosity PUBLIC relrad_mesh)
+relrad_library(view)
+target_link_libraries(relrad_view PUBLIC relrad_radiosity)
+relrad_library(io)
+target_link_libraries(relrad_io PUBLIC relrad_view nlohmann_json::nlohmann_json CLI11::CLI11
+                                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML PkgConfig::OIIO)
+
+add_executable(relrad io/main/relrad_main.cpp)
+target_link_libraries(relrad PRIVATE relrad_io)
+
+if(RELRAD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

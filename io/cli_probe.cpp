@@ -1,0 +1,93 @@
+// relrad probe SOLUTION.vtp --position --beta --direction [--wavelengths]: one ray, as JSON.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "io/cli.hpp"
+#include "io/observer_options.hpp"
+#include "io/solution_file.hpp"
+#include "view/aberration.hpp"
+
+namespace relrad {
+
+namespace {
+
+struct ProbeArgs {
+  std::filesystem::path solution;
+  ObserverArgs observer;
+  ShadingArgs shading;
+  std::vector<double> direction;
+};
+
+nlohmann::json to_json(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+
+int run_probe(const ProbeArgs& args) {
+  CameraSpec spec = observer_spec(args.observer);
+  if (args.direction.size() != 3)
+    throw CLI::ValidationError("--direction", "needs three numbers dx,dy,dz");
+  Eigen::Vector3d d_observer(args.direction[0], args.direction[1], args.direction[2]);
+  if (!(d_observer.norm() > 0.0) || !d_observer.allFinite())
+    throw CLI::ValidationError("--direction", "must be a finite non-zero vector");
+  d_observer.normalize();
+  ShadingOptions shading = shading_options(args.shading);
+  if (shading.spectral_nm.empty()) shading.spectral_nm = {450.0, 550.0, 650.0};
+
+  Solution solution = read_solution(args.solution);
+  SceneView view(solution);
+  Aberration aberration(spec.beta);
+  Eigen::Vector3d d_scene = aberration.view_to_scene(d_observer);
+  double doppler = aberration.doppler_for_view(d_observer);
+
+  Ray ray;
+  ray.origin = spec.position_m.cast<float>();
+  ray.direction = d_scene.cast<float>();
+  Hit hit = view.engine().closest_hit(ray);
+  Shader shader(view, spec.beta.norm(), shading);
+  Sample s = shader.shade(hit, d_scene, doppler);
+
+  nlohmann::json out;
+  out["units"] = {{"position", "m"}, {"spectral_radiance", "W m^-2 sr^-1 nm^-1"},
+                  {"luminance", "cd m^-2"}, {"total_radiance", "W m^-2 sr^-1"}};
+  out["position_m"] = to_json(spec.position_m);
+  out["beta"] = to_json(spec.beta);
+  out["gamma"] = aberration.gamma();
+  out["mode"] = to_string(shading.mode);
+  out["direction_observer"] = to_json(d_observer);
+  out["direction_scene"] = to_json(d_scene);
+  out["doppler"] = doppler;
+  if (hit.face >= 0) {
+    Eigen::Vector3d point = spec.position_m + static_cast<double>(hit.t) * d_scene;
+    const Scene& scene = solution.scene;
+    out["hit"] = {{"patch", hit.face}, {"point_m", to_json(point)}, {"distance_m", hit.t},
+                  {"material", scene.materials[scene.mesh.material(hit.face)].name},
+                  {"front_side", scene.mesh.normal(hit.face).dot(d_scene) < 0.0}};
+  } else {
+    out["hit"] = nullptr;
+  }
+  nlohmann::json spectral = nlohmann::json::array();
+  for (size_t k = 0; k < shading.spectral_nm.size(); ++k)
+    spectral.push_back({{"wavelength_nm", shading.spectral_nm[k]}, {"radiance", s.spectral[k]}});
+  out["spectral_radiance"] = spectral;
+  out["xyz"] = to_json(s.xyz);
+  out["luminance_cd_m2"] = s.xyz[1];
+  out["total_radiance"] = s.total;
+  std::cout << out.dump(2) << '\n';
+  return exit_ok;
+}
+
+}  // namespace
+
+CommandAction add_probe_command(CLI::App& app) {
+  auto args = std::make_shared<ProbeArgs>();
+  app.add_option("solution", args->solution, "Solution file from relrad solve (.vtp)")
+      ->required()->check(CLI::ExistingFile);
+  add_observer_options(app, args->observer, false);
+  app.add_option("--direction", args->direction, "Viewing direction dx,dy,dz in the observer frame")
+      ->delimiter(',')->required();
+  add_shading_options(app, args->shading);
+  return [args] { return run_probe(*args); };
+}
+
+}  // namespace relrad

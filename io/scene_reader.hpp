@@ -1,0 +1,36 @@
+// Reading a scene description (JSON, see io/scene_format.md) into a relrad::Scene.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "io/diagnostics.hpp"
+#include "radiosity/scene.hpp"
+
+namespace relrad {
+
+/// The scene format version this reader understands ("format_version" in the file).
+inline constexpr int scene_format_version = 1;
+
+/// Largest accepted number of wavelength bins; more is almost surely a typo and would only cost
+/// memory (the solver stores one radiosity per patch and bin).
+inline constexpr int max_bin_count = 4096;
+
+/// Load the scene file: parse, check everything, read the mesh and spectrum files it names
+/// (paths relative to its folder) and mesh all surfaces. Every problem found is added to
+/// diagnostics; if any is an error, throws InputError carrying all of them. Warnings are kept in
+/// diagnostics and copied to Scene::warnings.
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics);
+
+/// The same for scene text already in memory; display_name names it in messages and base_dir
+/// resolves the files it names.
+Scene load_scene_text(std::string_view text, const std::string& display_name,
+                      const std::filesystem::path& base_dir, Diagnostics& diagnostics);
+
+/// FNV-1a 64-bit hash of bytes as 16 lower-case hex digits: identifies a scene file version in
+/// output metadata. Not cryptographic.
+std::string fnv1a_hex(std::string_view bytes);
+
+}  // namespace relrad

@@ -1,0 +1,119 @@
+// build_patch_mesh: clean, remesh (CGAL, see remesh.cpp), split creases, combine, report.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "mesh/mesh_cleanup.hpp"
+#include "mesh/patch_mesh.hpp"
+#include "mesh/remesh.hpp"
+
+namespace relrad {
+
+namespace {
+
+/// One surface meshed at target (m; <= 0 keeps its triangles), creases split.
+TriMesh mesh_surface(const TriMesh& clean, double target, double sharp_angle_deg) {
+  TriMesh mesh = clean;
+  if (target > 0 && mesh.n_faces() > 0) remesh_isotropic(mesh, target, sharp_angle_deg);
+  return split_sharp_vertices(mesh, sharp_angle_deg);
+}
+
+/// Edge-length statistics of the final mesh; the fraction near target counts only edges of
+/// surfaces that were remeshed (target_of_surface > 0).
+void edge_statistics(const PatchMesh& patches, const std::vector<double>& target_of_surface,
+                     MeshingReport& report) {
+  const TriMesh& mesh = patches.mesh();
+  std::vector<double> lengths;
+  int with_target = 0, within = 0;
+  for (TriMesh::EdgeHandle e : mesh.edges()) {
+    const double length = mesh.calc_edge_length(e);
+    lengths.push_back(length);
+    TriMesh::HalfedgeHandle h = mesh.halfedge_handle(e, 0);
+    if (mesh.is_boundary(h)) h = mesh.opposite_halfedge_handle(h);
+    const double target = target_of_surface[patches.surface(mesh.face_handle(h).idx())];
+    if (target <= 0) continue;
+    ++with_target;
+    if (length >= 0.5 * target && length <= 1.5 * target) ++within;
+  }
+  if (lengths.empty()) return;
+  const auto middle = lengths.begin() + lengths.size() / 2;
+  std::nth_element(lengths.begin(), middle, lengths.end());
+  report.edge_median_m = *middle;
+  report.edge_min_m = *std::min_element(lengths.begin(), lengths.end());
+  report.edge_max_m = *std::max_element(lengths.begin(), lengths.end());
+  report.edge_within_target = with_target > 0 ? static_cast<double>(within) / with_target : 0.0;
+}
+
+/// Remesh the surfaces listed in automatic to one common edge so that, together with
+/// fixed_faces, the mesh has about patch_count faces. CGAL's count for a given edge is not
+/// predictable to better than ~10%, so the edge is rescaled by sqrt(count / wanted) and the
+/// surfaces remeshed again from their clean input; the closest result is kept.
+void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<int>& automatic,
+                         int fixed_faces, const MeshingOptions& options,
+                         std::vector<TriMesh>& meshed, std::vector<double>& target,
+                         MeshingReport& report) {
+  const int wanted = std::max(options.patch_count - fixed_faces, 2 * static_cast<int>(automatic.size()));
+  if (wanted != options.patch_count - fixed_faces)
+    report.warnings.push_back("patch count " + std::to_string(options.patch_count) +
+                              " is below the " + std::to_string(fixed_faces) +
+                              " patches of surfaces with their own edge length");
+  double area = 0.0;
+  for (int i : automatic) area += mesh_area(clean[i]);
+  double edge = edge_for_patch_count(area, wanted);
+  int best_error = -1;
+  constexpr int max_passes = 4;
+  for (int pass = 1; pass <= max_passes; ++pass) {
+    std::vector<TriMesh> trial(automatic.size());
+    int count = 0;
+    for (std::size_t k = 0; k < automatic.size(); ++k) {
+      trial[k] = mesh_surface(clean[automatic[k]], edge, options.sharp_angle_deg);
+      count += static_cast<int>(trial[k].n_faces());
+    }
+    const int error = std::abs(count - wanted);
+    if (best_error < 0 || error < best_error) {
+      best_error = error;
+      for (std::size_t k = 0; k < automatic.size(); ++k) {
+        meshed[automatic[k]] = std::move(trial[k]);
+        target[automatic[k]] = edge;
+      }
+      report.patch_count_edge_m = edge;
+      report.patch_count_passes = pass;
+    }
+    // 2% leaves margin inside the promised 5% for the faces of fixed surfaces.
+    if (error <= 0.02 * wanted || count == 0) break;
+    edge *= std::sqrt(static_cast<double>(count) / wanted);
+  }
+}
+
+}  // namespace
+
+PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
+                           const MeshingOptions& options) {
+  const std::size_t n = surfaces.size();
+  std::vector<TriMesh> clean(n), meshed(n);
+  std::vector<double> target(n, 0.0);
+  std::vector<int> automatic;
+  int fixed_faces = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    clean[i] = clean_surface(surfaces[i].mesh, surfaces[i].name, report);
+    if (clean[i].n_faces() == 0)
+      report.warnings.push_back("surface '" + surfaces[i].name + "' has no faces");
+    if (surfaces[i].target_edge_m <= 0 && options.patch_count > 0) {
+      automatic.push_back(static_cast<int>(i));
+      continue;
+    }
+    target[i] = std::max(surfaces[i].target_edge_m, 0.0);
+    meshed[i] = mesh_surface(clean[i], target[i], options.sharp_angle_deg);
+    fixed_faces += static_cast<int>(meshed[i].n_faces());
+  }
+  if (!automatic.empty())
+    mesh_to_patch_count(clean, automatic, fixed_faces, options, meshed, target, report);
+
+  PatchMesh patches;
+  for (std::size_t i = 0; i < n; ++i)
+    patches.append(meshed[i], surfaces[i].material, surfaces[i].name);
+  edge_statistics(patches, target, report);
+  return patches;
+}
+
+}  // namespace relrad

@@ -1,0 +1,142 @@
+#include "radiosity/form_factor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "mesh/patch_mesh.hpp"
+#include "mesh/ray_engine.hpp"
+
+namespace relrad {
+
+namespace {
+
+std::array<Eigen::Vector3d, 3> corners(const PatchMesh& mesh, int face) {
+  const auto t = mesh.triangle(face);
+  return {mesh.point(t[0]), mesh.point(t[1]), mesh.point(t[2])};
+}
+
+// Largest distance from the centroid to a corner, m: the patch's size for quadrature choices.
+double patch_radius(const PatchMesh& mesh, int face) {
+  const auto v = corners(mesh, face);
+  const Eigen::Vector3d& c = mesh.centroid(face);
+  return std::max({(v[0] - c).norm(), (v[1] - c).norm(), (v[2] - c).norm()});
+}
+
+// The four midpoint-subdivision children of a triangle, as corner triples.
+void subdivide(const std::array<Eigen::Vector3d, 3>& t, std::vector<std::array<Eigen::Vector3d, 3>>& out) {
+  const Eigen::Vector3d m01 = 0.5 * (t[0] + t[1]), m12 = 0.5 * (t[1] + t[2]),
+                        m20 = 0.5 * (t[2] + t[0]);
+  out.push_back({t[0], m01, m20});
+  out.push_back({m01, t[1], m12});
+  out.push_back({m20, m12, t[2]});
+  out.push_back({m01, m12, m20});
+}
+
+}  // namespace
+
+Eigen::Vector3d sample_triangle(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                                const Eigen::Vector3d& v2, double u1, double u2) {
+  const double s = std::sqrt(u1);
+  return (1.0 - s) * v0 + s * (1.0 - u2) * v1 + s * u2 * v2;
+}
+
+Eigen::Vector3d sample_triangle_stratum(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                                        const Eigen::Vector3d& v2, int k, double u1, double u2) {
+  const Eigen::Vector3d m01 = 0.5 * (v0 + v1), m12 = 0.5 * (v1 + v2), m20 = 0.5 * (v2 + v0);
+  switch (k & 3) {
+    case 0: return sample_triangle(v0, m01, m20, u1, u2);
+    case 1: return sample_triangle(m01, v1, m12, u1, u2);
+    case 2: return sample_triangle(m20, m12, v2, u1, u2);
+    default: return sample_triangle(m01, m12, m20, u1, u2);
+  }
+}
+
+double point_triangle_form_factor(const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                                  const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                                  const Eigen::Vector3d& v2) {
+  // One-sided source: p must lie in front of the triangle's plane.
+  const Eigen::Vector3d ns = (v1 - v0).cross(v2 - v0);
+  if (ns.dot(p - v0) <= 0.0) return 0.0;
+  // Clip to the half-space in front of p (Sutherland-Hodgman against one plane): at most 4
+  // corners remain, all relative to p.
+  const std::array<Eigen::Vector3d, 3> in{v0 - p, v1 - p, v2 - p};
+  std::array<Eigen::Vector3d, 4> poly;
+  int count = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d& a = in[k];
+    const Eigen::Vector3d& b = in[(k + 1) % 3];
+    const double da = n.dot(a), db = n.dot(b);
+    if (da > 0.0) poly[count++] = a;
+    if ((da > 0.0) != (db > 0.0)) poly[count++] = a + (da / (da - db)) * (b - a);
+  }
+  if (count < 3) return 0.0;
+  // Lambert: F = -1/(2 pi) sum_k gamma_k n . unit(a_k x a_k+1), for corners counter-clockwise
+  // about the source normal (the sign that makes a facing triangle positive).
+  double sum = 0.0;
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3d& a = poly[k];
+    const Eigen::Vector3d& b = poly[(k + 1) % count];
+    const Eigen::Vector3d c = a.cross(b);
+    const double cn = c.norm();
+    if (cn <= 0.0) continue;
+    const double gamma = std::atan2(cn, a.dot(b));
+    sum += gamma * n.dot(c) / cn;
+  }
+  return std::max(0.0, -sum / (2.0 * std::numbers::pi));
+}
+
+int form_factor_quadrature_level(const PatchMesh& mesh, int i, int j) {
+  const double d = (mesh.centroid(i) - mesh.centroid(j)).norm();
+  const double ratio = d / (patch_radius(mesh, i) + patch_radius(mesh, j));
+  // Thresholds keep the midpoint-rule error of the 1/r^2 integrand near 1 % of F per pair and
+  // far below that in sums over many pairs (test_form_factor: analytic values, reciprocity).
+  if (ratio > 6.0) return 0;
+  if (ratio > 3.0) return 1;
+  if (ratio > 1.5) return 2;
+  return 3;
+}
+
+double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int level) {
+  const auto src = corners(mesh, j);
+  const Eigen::Vector3d& n = mesh.normal(i);
+  std::vector<std::array<Eigen::Vector3d, 3>> cells{corners(mesh, i)}, next;
+  for (int l = 0; l < level; ++l) {
+    next.clear();
+    for (const auto& c : cells) subdivide(c, next);
+    cells.swap(next);
+  }
+  double sum = 0.0;
+  for (const auto& c : cells) {
+    const Eigen::Vector3d p = (c[0] + c[1] + c[2]) / 3.0;
+    sum += point_triangle_form_factor(p, n, src[0], src[1], src[2]);
+  }
+  return sum / static_cast<double>(cells.size());
+}
+
+double patch_form_factor(const PatchMesh& mesh, const RayEngine& engine, int i, int j, int rays,
+                         std::uint64_t seed) {
+  const double f = patch_form_factor_unoccluded(mesh, i, j, form_factor_quadrature_level(mesh, i, j));
+  if (f <= 0.0 || rays <= 0) return f;
+  const auto a = corners(mesh, i);
+  const auto b = corners(mesh, j);
+  std::vector<Ray> segments(rays);
+  for (int k = 0; k < rays; ++k) {
+    const auto u = [&](int c) { return hash_uniform(seed, i, j, 4 * k + c); };
+    const Eigen::Vector3d p = sample_triangle_stratum(a[0], a[1], a[2], k, u(0), u(1));
+    const Eigen::Vector3d q = sample_triangle_stratum(b[0], b[1], b[2], k / 4 + k, u(2), u(3));
+    segments[k].origin = p.cast<float>();
+    segments[k].direction = (q - p).cast<float>();
+    segments[k].t_near = 1e-4f;
+    segments[k].t_far = 1.0f - 1e-4f;
+    segments[k].ignore0 = i;
+    segments[k].ignore1 = j;
+  }
+  std::vector<unsigned char> hit(rays);
+  engine.occluded(segments, hit);
+  const auto blocked = std::count(hit.begin(), hit.end(), 1);
+  return f * static_cast<double>(rays - blocked) / rays;
+}
+
+}  // namespace relrad

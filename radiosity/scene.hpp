@@ -1,0 +1,37 @@
+// A stationary scene as the solver sees it: materials, the patch mesh and the wavelength grid.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mesh/patch_mesh.hpp"
+#include "radiosity/spectrum.hpp"
+#include "radiosity/wavelength_grid.hpp"
+
+namespace relrad {
+
+/// A diffuse material: reflectance (dimensionless, in [0, 1]) and an optional emission, the
+/// emitted spectral radiance in W m^-2 sr^-1 nm^-1 (exitance is pi times it).
+struct Material {
+  std::string name;
+  Spectrum reflectance = Spectrum::uniform(0.0);
+  std::optional<Spectrum> emission;
+};
+
+/// Every surface and light at rest in the scene frame. Lengths in m.
+struct Scene {
+  std::vector<Material> materials;
+  PatchMesh mesh;
+  WavelengthGrid grid;
+  /// The fastest observer the grid was built for.
+  double max_beta = 0.9;
+  MeshingReport meshing;
+  /// Non-fatal findings (extrapolated spectra, no emitter, ...), one line each.
+  std::vector<std::string> warnings;
+  /// Where the scene came from, for output metadata.
+  std::string source_file;
+  std::string source_hash;
+};
+
+}  // namespace relrad

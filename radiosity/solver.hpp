@@ -1,0 +1,39 @@
+// The spectral radiosity solve B = E + rho F B in the scene frame, all bins at once.
+#pragma once
+
+#include <functional>
+
+#include "radiosity/solution.hpp"
+
+namespace relrad {
+
+/// Solver settings.
+struct SolverOptions {
+  /// Stop when the power changed by one iteration (the residual of B = E + rho F B, summed over
+  /// patches and bins, W) falls below tolerance x the emitted power.
+  double tolerance = 1e-4;
+  int max_iterations = 100;
+  /// TBB worker threads; 0 = all cores.
+  int threads = 0;
+  /// Seed of the counter-based random streams (shadow rays, cluster samples).
+  unsigned long long seed = 1;
+  /// Link refinement threshold (dimensionless): a receiver gathers from a whole cluster when
+  /// the cluster's estimated irradiance contribution (upper form-factor estimate x its emitted
+  /// plus estimated reflected radiosity) is at most refine_epsilon x the scene's mean radiosity;
+  /// otherwise the cluster is split, down to single patches. Smaller is more accurate and costs
+  /// more links (roughly 1 / refine_epsilon links per patch).
+  double refine_epsilon = 0.005;
+  /// Shadow rays per link; also the number of stratified point pairs per cluster link.
+  int shadow_rays = 4;
+  /// Cosine-distributed rays per patch to measure the power escaping an open scene.
+  int escape_rays = 16;
+  /// Called from the calling thread with a phase name and the fraction done in [0, 1].
+  std::function<void(const char* phase, double fraction)> progress;
+};
+
+/// Solve the scene: form factors (hierarchical links with clustering, exact visibility by ray
+/// casting), then Jacobi iterations of gathering over the links, then vertex reconstruction.
+/// Output is bitwise identical for any thread count with the same seed.
+Solution solve_radiosity(Scene scene, const SolverOptions& options);
+
+}  // namespace relrad

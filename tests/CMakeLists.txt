@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per source folder; every *.cpp in tests/<folder>/ belongs to it.
+function(relrad_test_suite folder library)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${folder} ${sources})
+  target_link_libraries(test_${folder} PRIVATE ${library} GTest::gtest_main)
+  target_compile_definitions(test_${folder} PRIVATE
+    RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RELRAD_BINARY="$<TARGET_FILE:relrad>")
+  if(folder STREQUAL "io")
+    add_dependencies(test_${folder} relrad)
+  endif()
+  gtest_discover_tests(test_${folder} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+relrad_test_suite(mesh relrad_mesh)
+relrad_test_suite(radiosity relrad_radiosity)
+relrad_test_suite(view relrad_view)
+relrad_test_suite(io relrad_io)
+
+# Benchmarks print figures; they are built here but run by hand (see README), never as tests.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+foreach(src IN LISTS bench_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE relrad_io)
+  target_compile_definitions(${name} PRIVATE RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

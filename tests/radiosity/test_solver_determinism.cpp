@@ -1,0 +1,43 @@
+// Same seed, any thread count: bitwise identical output.
+#include <gtest/gtest.h>
+
+#include "solver_scenes.hpp"
+
+namespace relrad {
+namespace {
+
+TEST(SolverDeterminism, BitwiseIdenticalForOneTwoAndEightThreads) {
+  const Scene scene = test::cornell_scene(0.08);
+  Solution ref;
+  for (int threads : {1, 2, 8}) {
+    SolverOptions opt;
+    opt.threads = threads;
+    opt.seed = 7;
+    Solution s = solve_radiosity(scene, opt);
+    EXPECT_EQ(s.report.threads, threads);
+    if (threads == 1) {
+      ref = std::move(s);
+      continue;
+    }
+    ASSERT_EQ(s.reflected.rows(), ref.reflected.rows());
+    EXPECT_TRUE((s.reflected.array() == ref.reflected.array()).all()) << threads << " threads";
+    EXPECT_TRUE((s.vertex_reflected.array() == ref.vertex_reflected.array()).all());
+    EXPECT_EQ(s.report.links, ref.report.links);
+    EXPECT_EQ(s.report.iterations, ref.report.iterations);
+  }
+}
+
+TEST(SolverDeterminism, SeedChangesOnlyTheNoise) {
+  const Scene scene = test::cornell_scene(0.1);
+  SolverOptions a, b;
+  b.seed = 99;
+  const Solution sa = solve_radiosity(scene, a), sb = solve_radiosity(scene, b);
+  EXPECT_FALSE((sa.reflected.array() == sb.reflected.array()).all());
+  // Floor mean radiosity: different shadow-ray streams agree within 1 % (the Cornell test's
+  // discretisation tolerance; noise must stay below it).
+  EXPECT_NEAR(test::surface_mean_radiosity(sa, 0), test::surface_mean_radiosity(sb, 0),
+              0.01 * test::surface_mean_radiosity(sa, 0));
+}
+
+}  // namespace
+}  // namespace relrad
