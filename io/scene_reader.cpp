@@ -1,5 +1,7 @@
 #include "io/scene_reader.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -364,9 +366,18 @@ void SceneReader::read_mesh_shape(const JsonNode& shape, const PendingSurface& c
   }
   if (!file) return;
   const std::filesystem::path path = (m_base_dir / *file).lexically_normal();
+  const auto& formats = supported_mesh_extensions();
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (std::find(formats.begin(), formats.end(), ext) == formats.end()) {
+    m_checker.error(pointer_append(shape.pointer, "file"),
+                    "unsupported mesh format \"" + ext + "\"; use .obj, .ply, .off or .stl");
+    return;
+  }
   if (!std::filesystem::is_regular_file(path)) {
     m_checker.error(pointer_append(shape.pointer, "file"),
-                    "cannot open mesh file \"" + path.string() + "\": no such file");
+                    "cannot open mesh file \"" + *file +
+                        "\": no such file (paths are relative to the scene file's folder)");
     return;
   }
   std::vector<MeshPart> parts = read_mesh_file(path, path.string(), m_checker.diagnostics());

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <initializer_list>
 #include <mutex>
 #include <span>
@@ -36,6 +37,15 @@ Spectrum spectrum_from_json(const nlohmann::json& json);
 
 nlohmann::json meshing_to_json(const MeshingReport& report);
 MeshingReport meshing_from_json(const nlohmann::json& json);
+
+/// Throws InputError with one error: file, no place, message.
+[[noreturn]] void fail_input(const std::filesystem::path& file, const std::string& message);
+
+/// Checks made before VTK sees a file, turning the commonest failures into plain words (missing,
+/// empty, not VTK XML, not PolyData, truncated) and refusing raw compressed data whose block
+/// headers are inconsistent (VTK would allocate and loop over whatever a damaged count says).
+/// Throws InputError.
+void check_solution_file(const std::filesystem::path& file);
 
 /// Collects the error and warning messages VTK emits while this object lives, instead of letting
 /// VTK print them: observers on the objects passed to observe(), and a capturing output window

@@ -26,113 +26,10 @@
 #include "io/solution_file_detail.hpp"
 
 namespace relrad {
-namespace detail {
-
-namespace {
-
-/// VTK's message without its "ERROR: In file, line n" line and "vtkClass (0x...): " prefix.
-std::string clean_message(const char* text) {
-  std::istringstream lines(text ? text : "");
-  std::string line, out;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line.find(": In ") != std::string::npos) continue;
-    const std::size_t prefix = line.find("): ");
-    if (line.rfind("vtk", 0) == 0 && prefix != std::string::npos && prefix < 80)
-      line = line.substr(prefix + 3);
-    out += (out.empty() ? "" : "; ") + line;
-  }
-  return out;
-}
-
-void on_message(vtkObject*, unsigned long event, void* client, void* call) {
-  auto* sink = static_cast<VtkMessages*>(client);
-  (event == vtkCommand::ErrorEvent ? sink->errors : sink->warnings)
-      .push_back(clean_message(static_cast<const char*>(call)));
-}
-
-/// Takes what VTK would print for objects without observers (e.g. the zlib compressor).
-class CaptureWindow : public vtkOutputWindow {
- public:
-  static CaptureWindow* New();
-  vtkTypeMacro(CaptureWindow, vtkOutputWindow);
-  void DisplayText(const char* text) override {
-    if (!sink) return;
-    const MessageTypes type = GetCurrentMessageType();
-    if (type == MESSAGE_TYPE_ERROR) sink->errors.push_back(clean_message(text));
-    else if (type == MESSAGE_TYPE_WARNING || type == MESSAGE_TYPE_GENERIC_WARNING)
-      sink->warnings.push_back(clean_message(text));
-  }
-  VtkMessages* sink = nullptr;
-};
-vtkStandardNewMacro(CaptureWindow);
-
-std::mutex window_mutex;
-
-}  // namespace
-
-VtkMessages::VtkMessages() : m_lock(window_mutex) {
-  m_command = vtkSmartPointer<vtkCallbackCommand>::New();
-  m_command->SetCallback(on_message);
-  m_command->SetClientData(this);
-  m_previous_window = vtkOutputWindow::GetInstance();
-  auto window = vtkSmartPointer<CaptureWindow>::New();
-  window->sink = this;
-  m_window = window;
-  vtkOutputWindow::SetInstance(m_window);
-  // No getter for the stderr level: the cutoff equals it unless a log file is configured.
-  m_previous_verbosity = vtkLogger::GetCurrentVerbosityCutoff();
-  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
-}
-
-VtkMessages::~VtkMessages() {
-  static_cast<CaptureWindow*>(m_window.Get())->sink = nullptr;
-  vtkOutputWindow::SetInstance(m_previous_window);
-  vtkLogger::SetStderrVerbosity(static_cast<vtkLogger::Verbosity>(m_previous_verbosity));
-}
-
-void VtkMessages::observe(vtkObject* object) {
-  object->AddObserver(vtkCommand::ErrorEvent, m_command);
-  object->AddObserver(vtkCommand::WarningEvent, m_command);
-}
-
-}  // namespace detail
 
 namespace {
 
 namespace fs = std::filesystem;
-
-[[noreturn]] void fail(const fs::path& file, const std::string& message) {
-  Diagnostics d;
-  d.error(file.string(), "", message);
-  throw InputError(std::move(d));
-}
-
-/// Cheap checks that turn the commonest failures into plain words before VTK sees the file.
-void check_file(const fs::path& file) {
-  std::error_code ec;
-  const fs::file_status status = fs::status(file, ec);
-  if (!fs::exists(status)) fail(file, "the file does not exist");
-  if (!fs::is_regular_file(status)) fail(file, "not a regular file");
-  const auto size = fs::file_size(file, ec);
-  if (ec || size == 0) fail(file, "the file is empty");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, "cannot open it for reading");
-  std::string head(static_cast<std::size_t>(std::min<std::uintmax_t>(size, 4096)), '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  if (head.find("<VTKFile") == std::string::npos)
-    fail(file, "not a VTK XML file (no <VTKFile> element at its start); expected a relrad "
-               "solution (.vtp) written by `relrad solve`");
-  if (head.find("type=\"PolyData\"") == std::string::npos)
-    fail(file, "a VTK XML file, but not PolyData (.vtp); expected a relrad solution");
-  const std::uintmax_t tail_size = std::min<std::uintmax_t>(size, 256);
-  std::string tail(static_cast<std::size_t>(tail_size), '\0');
-  in.seekg(static_cast<std::streamoff>(size - tail_size));
-  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
-  tail.erase(tail.find_last_not_of(" \t\r\n") + 1);
-  if (tail.size() < 10 || tail.compare(tail.size() - 10, 10, "</VTKFile>") != 0)
-    fail(file, "truncated: it does not end with </VTKFile> (was writing or copying it "
-               "interrupted?)");
-}
 
 vtkSmartPointer<vtkPolyData> read_polydata(const fs::path& file) {
   detail::VtkMessages messages;
@@ -145,7 +42,7 @@ vtkSmartPointer<vtkPolyData> read_polydata(const fs::path& file) {
   vtkPolyData* output = reader->GetOutput();
   // Error code 0 is vtkErrorCode::NoError (vtkErrorCode.h is in VTK::CommonMisc, not linked).
   if (!messages.errors.empty() || reader->GetErrorCode() != 0 || !output)
-    fail(file, "corrupted: VTK cannot read it: " +
+    detail::fail_input(file, "corrupted: VTK cannot read it: " +
                    (messages.errors.empty()
                         ? "reader error code " + std::to_string(reader->GetErrorCode())
                         : messages.errors.front()));
@@ -271,7 +168,7 @@ Eigen::MatrixXf SolutionReader::matrix(vtkDataSetAttributes* attributes, const c
 void SolutionReader::check_version() {
   vtkFieldData* fd = m_poly->GetFieldData();
   if (!fd || !fd->GetAbstractArray("relrad_format_version"))
-    fail(m_file, "not a relrad solution file: a VTK PolyData file without the "
+    detail::fail_input(m_file, "not a relrad solution file: a VTK PolyData file without the "
                  "relrad_format_version field");
   const std::optional<double> version = number("relrad_format_version");
   throw_if_errors();
@@ -282,22 +179,22 @@ void SolutionReader::check_version() {
                   "reads version %d: solve the scene again",
                   *version, text_or_unknown(fd, "relrad_version").c_str(), RELRAD_VERSION,
                   solution_format_version);
-    fail(m_file, text);
+    detail::fail_input(m_file, text);
   }
 }
 
 void SolutionReader::read_grid(Scene& scene) {
   const std::vector<double> edges = numbers("bin_edges_nm");
   throw_if_errors();
-  if (edges.size() < 2) fail(m_file, "field data/bin_edges_nm: needs at least 2 edges");
+  if (edges.size() < 2) detail::fail_input(m_file, "field data/bin_edges_nm: needs at least 2 edges");
   for (std::size_t i = 1; i < edges.size(); ++i)
     if (!(edges[i] > edges[i - 1]) || !(edges[0] > 0))
-      fail(m_file, "field data/bin_edges_nm: edges must be positive and increasing");
+      detail::fail_input(m_file, "field data/bin_edges_nm: edges must be positive and increasing");
   // WavelengthGrid has no edge setter: rebuild it from its ends and count, then require the very
   // same edges, so that no bin moves by even one ulp.
   scene.grid = WavelengthGrid(edges.front(), edges.back(), static_cast<int>(edges.size()) - 1);
   if (scene.grid.edges_nm() != edges)
-    fail(m_file, "field data/bin_edges_nm: not the log-spaced grid relrad builds from " +
+    detail::fail_input(m_file, "field data/bin_edges_nm: not the log-spaced grid relrad builds from " +
                      std::to_string(edges.front()) + "-" + std::to_string(edges.back()) + " nm");
   if (const auto beta = number("max_beta")) scene.max_beta = *beta;
 }
@@ -374,10 +271,10 @@ void SolutionReader::read_mesh(Scene& scene) {
     polys->GetCellAtId(f, n, ids);
     const int m = material->GetValue(f), s = surface->GetValue(f);
     if (n != 3 || std::any_of(ids, ids + n, [&](vtkIdType i) { return i < 0 || i >= vertices; }))
-      fail(m_file, "cell " + std::to_string(f) + ": not a triangle of existing points");
+      detail::fail_input(m_file, "cell " + std::to_string(f) + ": not a triangle of existing points");
     if (m < 0 || m >= static_cast<int>(scene.materials.size()) || s < 0 ||
         s >= static_cast<int>(surface_names.size()))
-      fail(m_file, "cell " + std::to_string(f) + ": material or surface index out of range");
+      detail::fail_input(m_file, "cell " + std::to_string(f) + ": material or surface index out of range");
     m_face_ids.insert(m_face_ids.end(), {static_cast<int>(ids[0]), static_cast<int>(ids[1]),
                                          static_cast<int>(ids[2]), m, s});
   }
@@ -399,7 +296,7 @@ PatchMesh rebuild_mesh(const fs::path& file, const std::vector<double>& xyz,
     for (; face < faces && face_ids[5 * face + 4] == s; ++face) {
       material = face_ids[5 * face + 3];
       if (face_ids[5 * face + 3] != face_ids[5 * begin + 3])
-        fail(file, "surface \"" + names[s] + "\" has faces of different materials");
+        detail::fail_input(file, "surface \"" + names[s] + "\" has faces of different materials");
       for (int k = 0; k < 3; ++k) end_vertex = std::max(end_vertex, face_ids[5 * face + k] + 1);
     }
     if (s + 1 == static_cast<int>(names.size())) end_vertex = vertices;
@@ -410,17 +307,17 @@ PatchMesh rebuild_mesh(const fs::path& file, const std::vector<double>& xyz,
       std::array<TriMesh::VertexHandle, 3> fv;
       for (int k = 0; k < 3; ++k) {
         const int local = face_ids[5 * f + k] - first_vertex;
-        if (local < 0) fail(file, "cell " + std::to_string(f) + " uses a vertex of another surface");
+        if (local < 0) detail::fail_input(file, "cell " + std::to_string(f) + " uses a vertex of another surface");
         fv[k] = TriMesh::VertexHandle(local);
       }
       if (!surface.add_face(fv[0], fv[1], fv[2]).is_valid())
-        fail(file, "cell " + std::to_string(f) + ": the mesh cannot be rebuilt (non-manifold)");
+        detail::fail_input(file, "cell " + std::to_string(f) + ": the mesh cannot be rebuilt (non-manifold)");
     }
     mesh.append(surface, material, names[s]);
     first_vertex = end_vertex;
   }
   if (face != faces)
-    fail(file, "cell " + std::to_string(face) + ": faces are not grouped by increasing surface");
+    detail::fail_input(file, "cell " + std::to_string(face) + ": faces are not grouped by increasing surface");
   // The stored order must come back exactly; anything else is a relrad bug or a foreign file.
   bool same = mesh.face_count() == faces && mesh.vertex_count() == vertices;
   for (int f = 0; same && f < faces; ++f) {
@@ -429,7 +326,7 @@ PatchMesh rebuild_mesh(const fs::path& file, const std::vector<double>& xyz,
   }
   for (int v = 0; same && v < vertices; ++v)
     same = mesh.point(v) == Eigen::Vector3d(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]);
-  if (!same) fail(file, "the patch mesh cannot be rebuilt in the stored face and vertex order");
+  if (!same) detail::fail_input(file, "the patch mesh cannot be rebuilt in the stored face and vertex order");
   return mesh;
 }
 
@@ -467,12 +364,12 @@ Solution SolutionReader::read() {
   try {
     s.scene.meshing = detail::meshing_from_json(nlohmann::json::parse(meshing));
   } catch (const std::exception& e) {
-    fail(m_file, std::string("field data/meshing_report: ") + e.what());
+    detail::fail_input(m_file, std::string("field data/meshing_report: ") + e.what());
   }
   const std::uint64_t actual = detail::content_checksum(
       m_xyz, m_face_ids, {&s.reflected, &s.emitted, &s.vertex_reflected});
   if (detail::hex(actual) != checksum)
-    fail(m_file, "corrupted: its contents do not match the checksum stored when it was written");
+    detail::fail_input(m_file, "corrupted: its contents do not match the checksum stored when it was written");
   s.scene.mesh = rebuild_mesh(m_file, m_xyz, m_face_ids, surface_names);
   return s;
 }
@@ -480,7 +377,7 @@ Solution SolutionReader::read() {
 }  // namespace
 
 Solution read_solution(const fs::path& file) {
-  check_file(file);
+  detail::check_solution_file(file);
   const vtkSmartPointer<vtkPolyData> poly = read_polydata(file);
   return SolutionReader(file, poly).read();
 }

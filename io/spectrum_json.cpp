@@ -269,7 +269,8 @@ const SpectrumTable* SpectrumReader::table(const JsonNode& node, const std::stri
     std::optional<SpectrumTable> loaded;
     if (!std::filesystem::is_regular_file(path)) {
       m_checker.error(pointer_append(node.pointer, "file"),
-                      "cannot open spectrum file \"" + path.string() + "\"");
+                      "cannot open spectrum file \"" + file +
+                          "\": no such file (paths are relative to the scene file's folder)");
     } else {
       loaded = read_spectrum_csv(path, path.string(), m_checker.diagnostics());
     }

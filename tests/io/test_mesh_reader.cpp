@@ -63,8 +63,8 @@ TEST(MeshReader, ReadsOffAndAsciiPly) {
 }
 
 TEST(MeshReader, WarnsAboutFacesOpenMeshCannotAdd) {
-  // The third triangle repeats an edge with the same orientation: non-manifold for OpenMesh.
-  const auto path = write_temp("nm.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n");
+  // The second triangle names a vertex the file does not have.
+  const auto path = write_temp("nm.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 9\n");
   Diagnostics d;
   const auto parts = read_mesh_file(path, "nm.obj", d);
   EXPECT_FALSE(d.has_errors());

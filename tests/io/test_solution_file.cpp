@@ -2,8 +2,6 @@
 // foreign files, and atomic writing.
 #include <algorithm>
 #include <array>
-#include <chrono>
-#include <iostream>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -41,14 +39,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A fresh, empty folder per test under the system temporary folder.
-fs::path test_folder(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("relrad_solution_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+/// A fresh, empty folder under the system temporary folder, removed with the object.
+struct TestFolder {
+  explicit TestFolder(const std::string& name)
+      : path(fs::temp_directory_path() /
+             ("relrad_solution_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TestFolder() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  operator const fs::path&() const { return path; }
+  fs::path path;
+};
 
 std::vector<std::string> folder_entries(const fs::path& dir) {
   std::vector<std::string> names;
@@ -119,7 +124,8 @@ void expect_same_spectrum(const Spectrum& a, const Spectrum& b, const std::strin
 }
 
 TEST(SolutionFile, RoundTripIsExact) {
-  const fs::path dir = test_folder("roundtrip");
+  const TestFolder folder("roundtrip");
+  const fs::path& dir = folder.path;
   const Solution s = make_solution();
   ASSERT_GT(s.scene.mesh.face_count(), 50);
   write_solution(dir / "s.vtp", s);
@@ -223,7 +229,8 @@ std::vector<double> row(const Eigen::MatrixXf& m, int r) {
 TEST(SolutionFile, IndependentPythonReaderSeesTheLayout) {
   if (!python_has_vtk())
     GTEST_SKIP() << system_python << " cannot import vtk (install Debian's python3-vtk9)";
-  const fs::path dir = test_folder("python");
+  const TestFolder folder("python");
+  const fs::path& dir = folder.path;
   const Solution s = make_solution();
   write_solution(dir / "s.vtp", s);
   int status = -1;
@@ -328,7 +335,8 @@ std::vector<float> read_cell_floats(const fs::path& file, const char* name) {
 }
 
 TEST(SolutionFile, LuminanceUsesBinsForReflectedAndExactSpectrumForEmission) {
-  const fs::path dir = test_folder("luminance");
+  const TestFolder folder("luminance");
+  const fs::path& dir = folder.path;
   Solution s = make_solution();
   // Reflected: the same c W m^-2 nm^-1 in every bin (the grid covers 360-830 nm), none on lamps.
   // Binned emission deliberately zero: luminance must come from the lamp's exact spectrum.
@@ -380,7 +388,8 @@ void expect_input_error(const fs::path& file, const std::string& what) {
 }
 
 TEST(SolutionFile, DamagedFilesGiveInputErrors) {
-  const fs::path dir = test_folder("damaged");
+  const TestFolder folder("damaged");
+  const fs::path& dir = folder.path;
   write_solution(dir / "good.vtp", make_solution());
   const std::string good = read_bytes(dir / "good.vtp");
 
@@ -399,16 +408,18 @@ TEST(SolutionFile, DamagedFilesGiveInputErrors) {
   const std::size_t data = good.find("<AppendedData");
   ASSERT_NE(data, std::string::npos);
   const std::size_t begin = good.find('_', data) + 1, end = good.rfind("</AppendedData>");
+  // 40 positions spread over the data, and every byte of the first arrays' block headers (block
+  // count, block size, last block size, compressed size: 4 x 8 bytes each).
+  std::vector<std::size_t> positions;
+  for (int k = 0; k < 40; ++k) positions.push_back(begin + (end - begin) * k / 40 + 3);
+  for (std::size_t i = 0; i < 96; ++i) positions.push_back(begin + i);
   int errors = 0;
-  const int flips = 40;
-  for (int k = 0; k < flips; ++k) {
+  for (const std::size_t at : positions) {
     std::string bad = good;
-    const std::size_t at = begin + (end - begin) * k / flips + 3;
     bad[at] ^= 0x10;
     write_bytes(dir / "bad.vtp", bad);
     SCOPED_TRACE("byte " + std::to_string(at));
     testing::internal::CaptureStderr();
-    auto t0 = std::chrono::steady_clock::now();
     try {
       const Solution r = read_solution(dir / "bad.vtp");
       EXPECT_TRUE(same_floats(r.reflected, original.reflected));
@@ -420,11 +431,11 @@ TEST(SolutionFile, DamagedFilesGiveInputErrors) {
       ++errors;
       EXPECT_NE(std::string(e.what()).find((dir / "bad.vtp").string()), std::string::npos);
     }
-    std::cout << "TIMING " << at << " " << std::chrono::duration<double>(std::chrono::steady_clock::now()-t0).count() << "\n";
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   }
   // Most flips land in compressed data, where zlib's Adler-32 check catches every one.
-  EXPECT_GT(errors, flips / 2);
+  EXPECT_GT(errors, static_cast<int>(positions.size()) / 2);
+  std::printf("FLIPS %d of %zu\n", errors, positions.size());
 
   write_bytes(dir / "text.vtp", "this is not a VTK file\n");
   expect_input_error(dir / "text.vtp", "not a VTK XML file");
@@ -463,7 +474,8 @@ void rewrite(const fs::path& in, const fs::path& out, const std::function<void(v
 }
 
 TEST(SolutionFile, WrongContentsGiveInputErrors) {
-  const fs::path dir = test_folder("contents");
+  const TestFolder folder("contents");
+  const fs::path& dir = folder.path;
   const fs::path good = dir / "good.vtp";
   write_solution(good, make_solution());
 
@@ -522,7 +534,8 @@ void expect_output_error(const std::function<void()>& write, const fs::path& fil
 }
 
 TEST(AtomicFile, MissingOrUnwritableFolderIsAClearError) {
-  const fs::path dir = test_folder("atomic_folder");
+  const TestFolder folder("atomic_folder");
+  const fs::path& dir = folder.path;
   const Solution s = make_solution();
   const fs::path missing = dir / "no_such_folder" / "s.vtp";
   expect_output_error([&] { write_solution(missing, s); }, missing, "does not exist");
@@ -545,7 +558,8 @@ TEST(AtomicFile, MissingOrUnwritableFolderIsAClearError) {
 }
 
 TEST(AtomicFile, FailedWriteKeepsTheExistingFileAndLeavesNoTemporary) {
-  const fs::path dir = test_folder("atomic_fail");
+  const TestFolder folder("atomic_fail");
+  const fs::path& dir = folder.path;
   const fs::path file = dir / "out.vtp";
   write_bytes(file, "previous contents");
   EXPECT_THROW(write_file_atomically(file,
@@ -565,7 +579,8 @@ TEST(AtomicFile, FailedWriteKeepsTheExistingFileAndLeavesNoTemporary) {
 }
 
 TEST(AtomicFile, SuccessfulWriteReplacesTheExistingFile) {
-  const fs::path dir = test_folder("atomic_replace");
+  const TestFolder folder("atomic_replace");
+  const fs::path& dir = folder.path;
   const fs::path file = dir / "s.vtp";
   write_solution(file, make_solution(1));
   const Solution second = make_solution(2);
@@ -580,7 +595,8 @@ TEST(AtomicFile, SuccessfulWriteReplacesTheExistingFile) {
 }
 
 TEST(AtomicFile, OutputMayNotBeAnInput) {
-  const fs::path dir = test_folder("atomic_inputs");
+  const TestFolder folder("atomic_inputs");
+  const fs::path& dir = folder.path;
   fs::create_directory(dir / "sub");
   write_bytes(dir / "scene.json", "{}");
   fs::create_symlink(dir / "scene.json", dir / "link.json");
