@@ -2,6 +2,7 @@
 // foreign files, and atomic writing.
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -435,7 +436,6 @@ TEST(SolutionFile, DamagedFilesGiveInputErrors) {
   }
   // Most flips land in compressed data, where zlib's Adler-32 check catches every one.
   EXPECT_GT(errors, static_cast<int>(positions.size()) / 2);
-  std::printf("FLIPS %d of %zu\n", errors, positions.size());
 
   write_bytes(dir / "text.vtp", "this is not a VTK file\n");
   expect_input_error(dir / "text.vtp", "not a VTK XML file");
@@ -612,3 +612,28 @@ TEST(AtomicFile, OutputMayNotBeAnInput) {
 }
 }  // namespace
 }  // namespace relrad
+namespace relrad {
+TEST(TmpBench, Large) {
+  Solution s;
+  s.scene.materials = {Material{"w", Spectrum::srgb(0.5, 0.4, 0.3, Extension::Clamp), std::nullopt},
+                       Material{"l", Spectrum::uniform(0), Spectrum::blackbody(3000)}};
+  MeshingReport rep;
+  s.scene.mesh = build_patch_mesh({{"s", make_sphere({0, 0, 0}, 1.0, 0.0125, true), 0, 0}}, rep);
+  s.scene.grid = WavelengthGrid::for_max_beta(0.9, 64);
+  const int F = s.scene.mesh.face_count();
+  std::mt19937 g(1);
+  std::uniform_real_distribution<float> u(0, 1);
+  s.reflected = Eigen::MatrixXf(F, 64);
+  for (int i = 0; i < s.reflected.size(); ++i) s.reflected.data()[i] = u(g);
+  s.emitted = Eigen::MatrixXf::Zero(F, 64);
+  s.vertex_reflected = Eigen::MatrixXf::Constant(s.scene.mesh.vertex_count(), 64, 0.5f);
+  auto t0 = std::chrono::steady_clock::now();
+  write_solution("/tmp/big.vtp", s);
+  auto t1 = std::chrono::steady_clock::now();
+  Solution r = read_solution("/tmp/big.vtp");
+  auto t2 = std::chrono::steady_clock::now();
+  std::printf("faces %d write %.2f s read %.2f s size %.1f MB\n", F,
+              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
+              fs::file_size("/tmp/big.vtp") / 1e6);
+}
+}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The README's first command: install what is missing, build, then solve the Cornell box once and
+# render it for observers at rest and flying into the box at 0.5c and 0.9c. Writes out/cornell_box/.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+here=$root/examples/cornell_box
+bash "$root/.ci/setup" "$root/build"
+relrad=$root/build/relrad
+out=$root/out/cornell_box
+mkdir -p "$out"
+
+# The official camera: (278, 273, -800) mm looking along +z; 35 mm lens on 25 mm film gives a
+# vertical field of view of 2 atan(12.5 / 35) = 39.3 degrees.
+camera=(--position 0.278,0.273,-0.8 --forward 0,0,1 --up 0,1,0 --fov 39.3 --size 512x512 --spp 4)
+
+for scene in cornell_box cornell_box_blackbody; do
+  "$relrad" check "$here/$scene.json" > "$out/$scene.check.txt"
+  "$relrad" solve "$here/$scene.json" -o "$out/$scene.vtp"
+done
+
+# At rest: the measured box.
+"$relrad" view "$out/cornell_box.vtp" "${camera[@]}" -o "$out/rest.png" -o "$out/rest.exr"
+# Flying in along +z: the blackbody lamp is defined at every wavelength the Doppler shift brings
+# into view. PNG exposure is taken from the same view at rest, so the brightening shows.
+for beta in 0.5 0.9; do
+  "$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" --beta 0,0,$beta \
+    -o "$out/blackbody_beta$beta.png" -o "$out/blackbody_beta$beta.exr"
+done
+"$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" -o "$out/blackbody_rest.png"
+echo "relrad: Cornell box results in $out"
