@@ -8,6 +8,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "io/signals.hpp"
+
 namespace relrad {
 
 namespace fs = std::filesystem;
@@ -79,6 +81,7 @@ void write_file_atomically(const fs::path& file,
                            const std::function<void(const fs::path&)>& write) {
   check_folder(file);
   const fs::path temporary = temporary_path_for(file);
+  const TemporaryFileGuard on_signal(temporary);  // SIGINT/SIGTERM remove it too
   reserve(file, temporary);
   try {
     write(temporary);
@@ -93,6 +96,15 @@ void write_file_atomically(const fs::path& file,
     fs::remove(temporary, ignored);
     throw;
   }
+}
+
+void check_output_writable(const fs::path& file) {
+  check_folder(file);
+  const fs::path temporary = temporary_path_for(file);
+  const TemporaryFileGuard on_signal(temporary);
+  reserve(file, temporary);
+  std::error_code ignored;
+  fs::remove(temporary, ignored);
 }
 
 void check_output_path(const fs::path& out, std::span<const fs::path> inputs) {

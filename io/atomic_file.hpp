@@ -24,6 +24,11 @@ class OutputError : public std::runtime_error {
 void write_file_atomically(const std::filesystem::path& file,
                            const std::function<void(const std::filesystem::path&)>& write);
 
+/// Throws OutputError now, before long work, when file could not be written later: its folder is
+/// missing or not a folder, file is a folder, or the folder takes no new file (tried with a
+/// temporary that is removed at once). Leaves nothing behind.
+void check_output_writable(const std::filesystem::path& file);
+
 /// The temporary name write_file_atomically uses for file: ".<stem>.relrad-tmp-<pid>-<n><ext>"
 /// in file's folder; n counts calls in this process, so concurrent writes do not collide.
 std::filesystem::path temporary_path_for(const std::filesystem::path& file);

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "io/diagnostics.hpp"
+#include "io/signals.hpp"
 
 namespace relrad {
 
@@ -15,6 +16,7 @@ void add_version(CLI::App& app) { app.set_version_flag("--version", "relrad " RE
 }  // namespace
 
 int run_cli(int argc, char** argv) {
+  install_signal_handlers();
   CLI::App app{"relrad: relativistic spectral radiosity for stationary scenes"};
   app.require_subcommand(1);
   add_version(app);
@@ -30,6 +32,7 @@ int run_cli(int argc, char** argv) {
   add("view", "Render what a moving observer sees", add_view_command);
   add("probe", "Trace one viewing direction and print what the observer measures (JSON)",
       add_probe_command);
+  add("fly", "Render a fly-through along an observer worldline (frames, fields, logs)", add_fly_command);
 
   try {
     app.parse(argc, argv);

@@ -81,8 +81,8 @@ int run_probe(const ProbeArgs& args) {
 
 CommandAction add_probe_command(CLI::App& app) {
   auto args = std::make_shared<ProbeArgs>();
-  app.add_option("solution", args->solution, "Solution file from relrad solve (.vtp)")
-      ->required()->check(CLI::ExistingFile);
+  // No CLI::ExistingFile: read_solution reports a missing file as a bad input (exit 1).
+  app.add_option("solution", args->solution, "Solution file from relrad solve (.vtp)")->required();
   add_observer_options(app, args->observer, false);
   app.add_option("--direction", args->direction, "Viewing direction dx,dy,dz in the observer frame")
       ->delimiter(',')->required();

@@ -7,6 +7,7 @@
 #include "io/cli.hpp"
 #include "io/diagnostics.hpp"
 #include "io/progress.hpp"
+#include "io/resource_guard.hpp"
 #include "io/scene_reader.hpp"
 #include "io/solution_file.hpp"
 #include "radiosity/solver.hpp"
@@ -20,7 +21,20 @@ struct SolveArgs {
   std::filesystem::path output;
   SolverOptions solver;
   bool quiet = false;
+  bool record_run = false;
 };
+
+/// Without --record-run the file keeps only what the inputs determine: the thread count, the
+/// timings and the peak memory differ between runs, so they are printed but stored as 0, and
+/// the same scene, options and seed give a bitwise-identical file on any machine.
+SolverReport stored_report(SolverReport report, bool record_run) {
+  if (record_run) return report;
+  report.threads = 0;
+  report.form_factor_seconds = report.visibility_seconds = report.solve_seconds = 0.0;
+  report.total_seconds = 0.0;
+  report.peak_memory_mb = 0.0;
+  return report;
+}
 
 void print_report(const Solution& solution, const std::filesystem::path& output) {
   const SolverReport& r = solution.report;
@@ -40,9 +54,13 @@ void print_report(const Solution& solution, const std::filesystem::path& output)
 int run_solve(const SolveArgs& args) {
   std::filesystem::path inputs[] = {args.scene};
   check_output_path(args.output, inputs);
+  check_output_writable(args.output);  // now, not after hours of solving
   Diagnostics diagnostics;
   Scene scene = load_scene(args.scene, diagnostics);
   if (!args.quiet) diagnostics.print(std::cerr);
+  check_memory("solving " + args.scene.string(),
+               solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
+                            args.solver.refine_epsilon));
 
   ProgressBar progress(args.quiet);
   SolverOptions options = args.solver;
@@ -51,7 +69,10 @@ int run_solve(const SolveArgs& args) {
   };
   Solution solution = solve_radiosity(std::move(scene), options);
   progress.done();
+  const SolverReport measured = solution.report;
+  solution.report = stored_report(measured, args.record_run);
   write_solution(args.output, solution);
+  solution.report = measured;
   if (!args.quiet) print_report(solution, args.output);
   return exit_ok;
 }
@@ -60,7 +81,8 @@ int run_solve(const SolveArgs& args) {
 
 CommandAction add_solve_command(CLI::App& app) {
   auto args = std::make_shared<SolveArgs>();
-  app.add_option("scene", args->scene, "Scene description (JSON)")->required()->check(CLI::ExistingFile);
+  // No CLI::ExistingFile: a missing scene is a bad input (exit 1, as for `check`), not a usage error.
+  app.add_option("scene", args->scene, "Scene description (JSON)")->required();
   app.add_option("-o,--output", args->output, "Solution file to write (.vtp)")->required();
   app.add_option("--threads", args->solver.threads, "Worker threads (0 = all cores)")
       ->check(CLI::Range(0, 1024));
@@ -71,6 +93,9 @@ CommandAction add_solve_command(CLI::App& app) {
   app.add_option("--max-iterations", args->solver.max_iterations, "Iteration cap")
       ->check(CLI::Range(1, 100000));
   app.add_flag("-q,--quiet", args->quiet, "No progress bar and no report");
+  app.add_flag("--record-run", args->record_run,
+               "Also store threads, timings and peak memory in the file (it is then no longer "
+               "bitwise reproducible)");
   return [args] { return run_solve(*args); };
 }
 

@@ -5,6 +5,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/cli.hpp"
+#include "io/fields_file.hpp"
 #include "io/image_file.hpp"
 #include "io/observer_options.hpp"
 #include "io/progress.hpp"
@@ -21,22 +22,15 @@ struct ViewArgs {
   ShadingArgs shading;
   DisplayArgs display;
   bool quiet = false;
+  std::filesystem::path fields, apparent_mesh;  // optional .vtp outputs (io/fields_file.hpp)
 };
 
-/// The PNG exposure: explicit, or the key of the same view at rest (a small copy suffices:
-/// the log-average barely depends on resolution).
+/// The PNG exposure: explicit, from the image itself, or from the same view at rest.
 double exposure_for(const ViewArgs& args, const SceneView& view, const CameraSpec& spec,
-                    const ShadingOptions& shading, Quantity quantity) {
+                    const ShadingOptions& shading, const RenderedImage& image, Quantity quantity) {
   if (args.display.exposure) return *args.display.exposure;
-  CameraSpec rest = spec;
-  rest.beta = Eigen::Vector3d::Zero();
-  int scale = std::max(1, std::max(spec.width, spec.height) / 320);
-  rest.width = std::max(1, spec.width / scale);
-  rest.height = std::max(1, spec.height / scale);
-  rest.samples_per_pixel = 1;
-  ShadingOptions rest_shading = shading;
-  rest_shading.spectral_nm.clear();
-  return auto_exposure(render(view, Camera(rest), rest_shading), quantity);
+  if (args.display.auto_exposure == "self") return auto_exposure(image, quantity);
+  return rest_exposure(view, spec, shading, quantity);
 }
 
 int run_view(const ViewArgs& args) {
@@ -46,6 +40,8 @@ int run_view(const ViewArgs& args) {
     if (!is_image_path(out))
       throw CLI::ValidationError("-o", out.string() + ": use a .exr or .png file name");
   }
+  for (const auto& out : {args.fields, args.apparent_mesh})
+    if (!out.empty()) check_output_path(out, inputs);
   CameraSpec spec = observer_spec(args.observer);
   ShadingOptions shading = shading_options(args.shading);
   Solution solution = read_solution(args.solution);
@@ -63,11 +59,14 @@ int run_view(const ViewArgs& args) {
   metadata.emplace_back("solution", args.solution.string());
   bool need_exposure = false;
   for (const auto& out : args.outputs) need_exposure |= out.extension() != ".exr";
-  if (need_exposure) tone.exposure = exposure_for(args, view, spec, shading, tone.quantity);
+  need_exposure |= !args.apparent_mesh.empty();
+  if (need_exposure) tone.exposure = exposure_for(args, view, spec, shading, image, tone.quantity);
   for (const auto& out : args.outputs) {
     write_image(out, image, tone, metadata);
     if (!args.quiet) std::cout << "wrote " << out.string() << '\n';
   }
+  write_observer_files(view, camera, shading, tone, args.fields, args.apparent_mesh,
+                       FieldMetadata(metadata.begin(), metadata.end()));
   return exit_ok;
 }
 
@@ -76,13 +75,16 @@ int run_view(const ViewArgs& args) {
 CommandAction add_view_command(CLI::App& app) {
   auto args = std::make_shared<ViewArgs>();
   app.add_option("solution", args->solution, "Solution file from relrad solve (.vtp)")
-      ->required()->check(CLI::ExistingFile);
+      ->required();  // a missing file is an input error (exit 1) from read_solution
   app.add_option("-o,--output", args->outputs, "Image(s) to write: .exr (absolute, linear) or .png")
       ->required();
   add_observer_options(app, args->observer);
   add_shading_options(app, args->shading);
-  add_display_options(app, args->display);
+  add_display_options(app, args->display, true);
   app.add_flag("-q,--quiet", args->quiet, "No progress bar");
+  app.add_option("--fields", args->fields, "Also write per-patch observer fields (.vtp, ParaView)");
+  app.add_option("--apparent-mesh", args->apparent_mesh,
+                 "Also write the mesh as this observer sees it (.vtp, observer frame, camera axes)");
   return [args] { return run_view(*args); };
 }
 

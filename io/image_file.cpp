@@ -58,6 +58,10 @@ void write_exr(const std::filesystem::path& file, const RenderedImage& image,
   spec.channelnames = {"R", "G", "B", "X", "Y", "Z", "L"};
   for (double nm : image.spectral_nm) spec.channelnames.push_back(wavelength_channel(nm));
   spec.attribute("compression", "zip");
+  // OpenImageIO stamps EXR files with the current time (capDate) unless DateTime is given; a
+  // fixed one keeps the same render bitwise identical across runs (issue 7). "0000" would be
+  // rejected by readers: the Unix epoch it is.
+  spec.attribute("DateTime", "1970:01:01 00:00:00");
   spec.attribute("relrad:units:RGB", "linear sRGB (D65), scaled so that luminance is in cd m^-2");
   spec.attribute("relrad:units:XYZ", "CIE 1931 XYZ, Y = luminance in cd m^-2");
   spec.attribute("relrad:units:L", "total radiance over all wavelengths, W m^-2 sr^-1");

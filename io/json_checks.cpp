@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <set>
 
 namespace relrad {
@@ -166,6 +167,25 @@ std::optional<json> parse_json_text(std::string_view text, const std::string& fi
     if (colon != std::string::npos) message = message.substr(colon + 2);
     message = printable(message);
     diagnostics.error(file, line_column(text, offset), "JSON " + message);
+    return std::nullopt;
+  } catch (const json::out_of_range& e) {
+    // "number overflow parsing '1e999'": no position given, so find the number in the text.
+    std::string message = printable(e.what());
+    const std::size_t open = message.find('\''), close = message.rfind('\'');
+    std::string place;
+    if (open != std::string::npos && close > open) {
+      // The first occurrence in value position (after ':', ',' or '['), not in a comment.
+      const std::string number = message.substr(open + 1, close - open - 1);
+      for (std::size_t at = text.find(number); at != std::string_view::npos && place.empty();
+           at = text.find(number, at + 1)) {
+        const std::size_t before = text.find_last_not_of(" \t\r\n", at == 0 ? 0 : at - 1);
+        if (at > 0 && before != std::string_view::npos && std::strchr(":,[", text[before]))
+          place = line_column(text, at);
+      }
+    }
+    const std::size_t bracket = message.find("] ");
+    if (bracket != std::string::npos) message = message.substr(bracket + 2);
+    diagnostics.error(file, place, "JSON " + message + " (too large for a double)");
     return std::nullopt;
   }
 }

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <sstream>
 
 #include <OpenMesh/Core/System/omstream.hh>
@@ -19,38 +20,50 @@ namespace relrad {
 namespace {
 
 // OpenMesh reports problems (skipped faces, bad headers) on its own log streams; while a file is
-// read they go to a buffer instead, so they can be turned into diagnostics for that file.
+// read they are collected, so they can be turned into diagnostics for that file. The streams are
+// routed to one buffer once per process and never switched back: OpenMesh 9's
+// multiplex_streambuf::disconnect forgets a target without deleting it, so connecting and
+// disconnecting per file leaked 16 bytes a stream each time (found by fuzz_scene under LSan).
+// OpenMesh writes to these streams only while reading or writing mesh files, i.e. here.
 class OpenMeshLogCapture {
  public:
-  OpenMeshLogCapture() {
-    for (OpenMesh::mostream* s : {&omerr(), &omlog(), &omout()}) {
-      s->disconnect(std::cerr);
-      s->disconnect(std::cout);
-      s->connect(m_buffer);
-    }
+  OpenMeshLogCapture() : m_lock(mutex()) {
+    static const bool routed = [] {
+      for (OpenMesh::mostream* s : {&omerr(), &omlog(), &omout()}) {
+        s->disconnect(std::cerr);
+        s->disconnect(std::cout);
+        s->connect(buffer());
+      }
+      return true;
+    }();
+    (void)routed;
+    take();
   }
-  ~OpenMeshLogCapture() {
-    for (OpenMesh::mostream* s : {&omerr(), &omlog(), &omout()}) {
-      s->flush();
-      s->disconnect(m_buffer);
-    }
-    omerr().connect(std::cerr);
-    omlog().connect(std::cerr);
-    omout().connect(std::cout);
-  }
+  ~OpenMeshLogCapture() { take(); }
+  OpenMeshLogCapture(const OpenMeshLogCapture&) = delete;
+  OpenMeshLogCapture& operator=(const OpenMeshLogCapture&) = delete;
+
   /// The messages so far, one per line, joined by "; ".
   std::string take() {
     for (OpenMesh::mostream* s : {&omerr(), &omlog(), &omout()}) s->flush();
     std::string joined, line;
-    std::istringstream lines(m_buffer.str());
+    std::istringstream lines(buffer().str());
     while (std::getline(lines, line))
       if (!line.empty()) joined += (joined.empty() ? "" : "; ") + line;
-    m_buffer.str("");
+    buffer().str("");
     return joined;
   }
 
  private:
-  std::ostringstream m_buffer;
+  static std::ostringstream& buffer() {
+    static std::ostringstream b;
+    return b;
+  }
+  static std::mutex& mutex() {  // one reader at a time owns the buffer
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> m_lock;
 };
 
 std::string lower_extension(const std::filesystem::path& path) {
@@ -197,6 +210,88 @@ std::vector<MeshPart> read_obj(std::istream& in, const std::string& display_name
 
 bool has_nul_bytes(const std::string& bytes) { return bytes.find('\0') != std::string::npos; }
 
+bool is_count(const std::string& text) {
+  return !text.empty() && text.size() <= 18 &&
+         std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+// OpenMesh 9's PLY header parser loops forever (printing "Unsupported keyword" without end,
+// found by fuzz_mesh) when a number in the header does not parse or the header has no
+// end_header; so a file that says it is PLY gets its header checked here first.
+bool check_ply_header(const std::string& bytes, const std::string& display_name,
+                      Diagnostics& diagnostics) {
+  std::istringstream in(bytes);
+  std::string line;
+  auto fail = [&](int number, const std::string& message) {
+    diagnostics.error(display_name, number > 0 ? std::to_string(number) : "", "PLY header: " + message);
+    return false;
+  };
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string x; fields >> x;) f.push_back(x);
+    if (f.empty()) return fail(number, "empty line");
+    const std::string& key = f[0];
+    if (number == 1) {
+      if (key != "ply" || f.size() != 1) return fail(number, "the first line must be \"ply\"");
+    } else if (key == "end_header") {
+      return true;
+    } else if (key == "format") {
+      const bool known = f.size() == 3 && (f[1] == "ascii" || f[1] == "binary_little_endian" ||
+                                           f[1] == "binary_big_endian");
+      if (!known || f[2] != "1.0")
+        return fail(number, "must be \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
+    } else if (key == "element") {
+      if (f.size() != 3 || !is_count(f[2]))
+        return fail(number, "must be \"element NAME COUNT\" with COUNT a whole number, got \"" +
+                                line + "\"");
+    } else if (key == "property") {
+      const bool list = f.size() == 5 && f[1] == "list";
+      if (f.size() != 3 && !list)
+        return fail(number, "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\"");
+    } else if (key != "comment" && key != "obj_info") {
+      return fail(number, "unknown keyword \"" + key.substr(0, 40) + "\"");
+    }
+  }
+  return fail(0, "no end_header line");
+}
+
+// OpenMesh 9's OFF reader spins for minutes on a header whose counts do not parse or promise
+// far more than the file holds (found by fuzz_mesh: 15 bytes, "OFF\0# light0 72"), so the
+// header is checked first: keyword, then vertex, face and edge counts (comments skipped), each
+// vertex taking at least 6 bytes ("0 0 0\n") and each face 8 ("3 0 1 2\n") in ASCII, 12 and 16
+// in binary.
+bool check_off_header(const std::string& bytes, const std::string& display_name,
+                      Diagnostics& diagnostics) {
+  std::istringstream lines(bytes.substr(0, 4096));
+  std::vector<std::string> tokens;
+  for (std::string line; tokens.size() < 5 && std::getline(lines, line);) {
+    std::istringstream fields(line.substr(0, line.find('#')));
+    for (std::string x; fields >> x;) tokens.push_back(x);
+  }
+  auto fail = [&](const std::string& message) {
+    diagnostics.error(display_name, "", "OFF header: " + message);
+    return false;
+  };
+  if (bytes.find('\0') != std::string::npos && bytes.find("BINARY") == std::string::npos)
+    return fail("binary data in a text OFF file");
+  const std::size_t keyword = tokens.empty() ? std::string::npos : tokens[0].rfind("OFF");
+  if (keyword == std::string::npos || keyword + 3 != tokens[0].size())
+    return fail("the file must start with \"OFF\" (or COFF, NOFF, STOFF, ...)");
+  const bool binary = tokens.size() > 1 && tokens[1] == "BINARY";
+  const std::size_t first = binary ? 2 : 1;
+  if (tokens.size() < first + 3 || !is_count(tokens[first]) || !is_count(tokens[first + 1]) ||
+      !is_count(tokens[first + 2]))
+    return fail("the keyword must be followed by three whole numbers: vertices, faces, edges");
+  const double vertices = std::stod(tokens[first]), faces = std::stod(tokens[first + 1]);
+  const double needed = vertices * (binary ? 12.0 : 6.0) + faces * (binary ? 16.0 : 8.0);
+  if (needed > static_cast<double>(bytes.size()))
+    return fail("it promises " + tokens[first] + " vertices and " + tokens[first + 1] +
+                " faces, more than its " + std::to_string(bytes.size()) + " bytes can hold");
+  return true;
+}
+
 }  // namespace
 
 const std::vector<std::string>& supported_mesh_extensions() {
@@ -231,6 +326,9 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
       diagnostics.error(display_name, "", "the mesh has no faces");
     return parts;
   }
+  if (ext == ".ply" && bytes.starts_with("ply") && !check_ply_header(bytes, display_name, diagnostics))
+    return {};
+  if (ext == ".off" && !check_off_header(bytes, display_name, diagnostics)) return {};
   OpenMeshLogCapture log;
   MeshPart part;
   OpenMesh::IO::Options options;

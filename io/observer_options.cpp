@@ -5,8 +5,10 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include "io/diagnostics.hpp"
+#include "io/resource_guard.hpp"
 
 namespace relrad {
 
@@ -46,12 +48,21 @@ void apply_observer_file(const std::filesystem::path& file, CameraSpec& spec) {
   } catch (const nlohmann::json::parse_error& e) {
     d.error(name, "byte " + std::to_string(e.byte), e.what());
     throw InputError(d);
+  } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range: "1e999" overflows
+    d.error(name, "", e.what());
+    throw InputError(d);
   }
   auto vec = [&](const char* key, Eigen::Vector3d& out) {
     if (!j.contains(key)) return false;
     const auto& v = j[key];
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
       d.error(name, std::string("/") + key, "must be an array of three numbers");
+      return false;
+    }
+    // 1e999 parses as infinity.
+    if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) ||
+        !std::isfinite(v[2].get<double>())) {
+      d.error(name, std::string("/") + key, "values must be finite numbers");
       return false;
     }
     out = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
@@ -80,22 +91,30 @@ void apply_observer_file(const std::filesystem::path& file, CameraSpec& spec) {
       d.error(name, "/size", e.what());
     }
   }
-  if (j.contains("spp")) spec.samples_per_pixel = j["spp"].is_number_integer() ? j["spp"].get<int>() : 0;
-  if (j.contains("seed") && j["seed"].is_number_unsigned()) spec.seed = j["seed"].get<std::uint64_t>();
+  if (j.contains("spp")) {
+    const auto& spp = j["spp"];
+    const bool ok = spp.is_number_integer() && spp.get<long long>() >= 1 && spp.get<long long>() <= 65536;
+    spec.samples_per_pixel = ok ? spp.get<int>() : 1;
+    if (!ok) d.error(name, "/spp", "must be an integer in 1..65536");
+  }
+  if (j.contains("seed")) {
+    if (j["seed"].is_number_unsigned()) spec.seed = j["seed"].get<std::uint64_t>();
+    else d.error(name, "/seed", "must be an integer >= 0");
+  }
   if (!(spec.beta.norm() < 1.0)) d.error(name, "/beta", "|beta| must be < 1");
   if (!(spec.vertical_fov_deg > 0 && spec.vertical_fov_deg < 180))
     d.error(name, "/fov_deg", "must be in (0, 180) degrees");
-  if (spec.samples_per_pixel < 1) d.error(name, "/spp", "must be an integer >= 1");
   if (d.has_errors()) throw InputError(d);
 }
 
 }  // namespace
 
 void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
-  app.add_option("--observer", a.observer_file, "Observer JSON file (options below override it)")
-      ->check(CLI::ExistingFile);
+  app.add_option("--observer", a.observer_file, "Observer JSON file (options below override it)");
   app.add_option("--position", a.position, "Observer position x,y,z in the scene frame, m")->delimiter(',');
   app.add_option("--beta", a.beta, "Observer velocity bx,by,bz in the scene frame, units of c")->delimiter(',');
+  app.add_option("--threads", a.threads, "Worker threads (0 = all cores); results do not depend on it")
+      ->check(CLI::Range(0, 1024));
   if (!camera_options) return;
   app.add_option("--look-at", a.look_at, "Scene point x,y,z (m) at the image centre")->delimiter(',');
   app.add_option("--forward", a.forward, "Viewing direction of the image centre, observer frame")->delimiter(',');
@@ -127,6 +146,15 @@ CameraSpec observer_spec(const ObserverArgs& a) {
     throw CLI::ValidationError("--fov", "must be in (0, 180) degrees");
   if (spec.samples_per_pixel < 1 || spec.samples_per_pixel > 65536)
     throw CLI::ValidationError("--spp", "must be in 1..65536");
+  check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                   " pixels",
+               image_memory(spec.width, spec.height, 0));
+  if (a.threads > 0) {
+    // One limit for the whole run (render, exposure pass, frames); replaced if called again.
+    static std::optional<tbb::global_control> limit;
+    limit.reset();
+    limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
+  }
   return spec;
 }
 
@@ -160,7 +188,20 @@ ShadingOptions shading_options(const ShadingArgs& a) {
   return o;
 }
 
-void add_display_options(CLI::App& app, DisplayArgs& a) {
+double rest_exposure(const SceneView& view, const CameraSpec& spec, const ShadingOptions& shading,
+                     Quantity quantity) {
+  CameraSpec rest = spec;
+  rest.beta = Eigen::Vector3d::Zero();
+  const int scale = std::max(1, std::max(spec.width, spec.height) / 320);
+  rest.width = std::max(1, spec.width / scale);
+  rest.height = std::max(1, spec.height / scale);
+  rest.samples_per_pixel = 1;
+  ShadingOptions rest_shading = shading;
+  rest_shading.spectral_nm.clear();
+  return auto_exposure(render(view, Camera(rest), rest_shading), quantity);
+}
+
+void add_display_options(CLI::App& app, DisplayArgs& a, bool self_exposure) {
   app.add_option("--quantity", a.quantity, "PNG shows: colour | total (grey total radiance, Eq. 15)")
       ->check(CLI::IsMember({"colour", "color", "total"}));
   app.add_option("--tone", a.tone, "PNG tone curve: clamp | reinhard | filmic")
@@ -169,6 +210,11 @@ void add_display_options(CLI::App& app, DisplayArgs& a) {
                  "PNG exposure: display value per cd m^-2 (colour) or per W m^-2 sr^-1 (total); "
                  "default: automatic from the same view at beta = 0")
       ->check(CLI::PositiveNumber);
+  if (self_exposure)
+    app.add_option("--auto-exposure", a.auto_exposure,
+                   "Without --exposure: rest (the same view at beta = 0, so brightening shows) "
+                   "or self (this image's own key, so colours show)")
+        ->check(CLI::IsMember({"rest", "self"}));
 }
 
 static std::string vec_text(const Eigen::Vector3d& v) {

@@ -22,14 +22,18 @@ struct ObserverArgs {
   std::string size = "640x480";
   int spp = 1;
   unsigned long long seed = 0;
+  int threads = 0;  ///< TBB worker threads, 0 = all cores
 };
 
-/// --position, --beta, --look-at, --forward, --up, --fov, --size, --spp, --seed, --observer.
+/// --position, --beta, --look-at, --forward, --up, --fov, --size, --spp, --seed, --observer,
+/// --threads.
 void add_observer_options(CLI::App& app, ObserverArgs& args, bool camera_options = true);
 
 /// The camera: the observer file's values (if any), overridden by command-line ones. Errors in
 /// the file throw InputError (file:/json/pointer); bad command-line values throw
-/// CLI::ValidationError (a usage error, exit code 2).
+/// CLI::ValidationError (a usage error, exit code 2). Also applies --threads to the whole process
+/// (a tbb::global_control kept until exit; results do not depend on it) and refuses, with
+/// ResourceError, an image too large for the available memory (io/resource_guard.hpp).
 CameraSpec observer_spec(const ObserverArgs& args);
 
 /// Shading options shared by view and fly: --mode, --truncate, --sky, --sky-temperature,
@@ -44,13 +48,20 @@ struct ShadingArgs {
 void add_shading_options(CLI::App& app, ShadingArgs& args);
 ShadingOptions shading_options(const ShadingArgs& args);
 
-/// PNG display options: --quantity, --tone, --exposure (absent: automatic from beta = 0).
+/// PNG display options: --quantity, --tone, --exposure (absent: automatic, by default from the
+/// same view at beta = 0; `view --auto-exposure self` takes it from the image itself).
 struct DisplayArgs {
   std::string quantity = "colour";
   std::string tone = "clamp";
   std::optional<double> exposure;
+  std::string auto_exposure = "rest";
 };
-void add_display_options(CLI::App& app, DisplayArgs& args);
+void add_display_options(CLI::App& app, DisplayArgs& args, bool self_exposure = false);
+
+/// The automatic exposure of spec's view seen at rest (beta = 0): the key of a copy of at most
+/// 320 pixels a side and 1 sample per pixel (the log-average barely depends on resolution).
+double rest_exposure(const SceneView& view, const CameraSpec& spec, const ShadingOptions& shading,
+                     Quantity quantity);
 
 /// Image metadata describing the observer and shading, for EXR/PNG headers.
 std::vector<std::pair<std::string, std::string>> observer_metadata(const CameraSpec& spec,

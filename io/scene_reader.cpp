@@ -40,6 +40,7 @@ double mesh_area(const TriMesh& mesh) {
 // under "patch_count" it depends on the area of everything.
 struct PendingSurface {
   std::string name;
+  std::string pointer;  // the shape's JSON pointer, for errors
   int material = 0;
   double patch_size_m = 0.0;  // this shape's own target edge, 0 if none
   double area_m2 = 0.0;       // in the scene frame (an estimate for curved shapes)
@@ -74,6 +75,7 @@ class SceneReader {
   Transform read_transform(const JsonNode& shape);
   std::optional<int> material_ref(const JsonNode& node);
   std::vector<Surface> make_surfaces(const MeshingChoice& meshing);
+  void check_patch_estimate(const MeshingChoice& meshing);
   void check_emitters(const Scene& scene);
 
   JsonChecker m_checker;
@@ -103,6 +105,8 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   check_emitters(scene);
   if (m_checker.diagnostics().has_errors()) return;
 
+  check_patch_estimate(meshing);
+  if (m_checker.diagnostics().has_errors()) return;
   std::vector<Surface> surfaces = make_surfaces(meshing);
   if (m_checker.diagnostics().has_errors()) return;
   try {
@@ -174,7 +178,7 @@ MeshingChoice SceneReader::read_meshing(const JsonNode& root) {
     choice.patch_size_m = *size;
     choice.options.patch_count = 0;
   }
-  if (const auto count = m_checker.integer(*node, "patch_count", false, between(1, 10000000)))
+  if (const auto count = m_checker.integer(*node, "patch_count", false, between(1, max_patch_count)))
     choice.options.patch_count = *count;
   if (const auto angle = m_checker.number(*node, "sharp_angle_deg", false, between(0.0, 180.0)))
     choice.options.sharp_angle_deg = *angle;
@@ -255,6 +259,7 @@ void SceneReader::read_shape(const JsonNode& shape) {
                                  "transform", "patch_size"});
   PendingSurface common;
   common.name = m_checker.string(shape, "name", false).value_or(shape.pointer.substr(1));
+  common.pointer = shape.pointer;
   common.patch_size_m = m_checker.number(shape, "patch_size", false, positive()).value_or(0.0);
   common.transform = read_transform(shape);
   if (*type == "mesh") return read_mesh_shape(shape, common);
@@ -450,6 +455,42 @@ std::vector<Surface> SceneReader::make_surfaces(const MeshingChoice& meshing) {
     surfaces.push_back(std::move(surface));
   }
   return surfaces;
+}
+
+// Refuse, before any triangle is made, a patch_size so small for the shapes' area that meshing
+// alone would exhaust memory (a 1 m sphere at 0.1 mm edges is 1.5e9 patches): the same limit as
+// "patch_count" allows. An equilateral triangle of edge e has area sqrt(3)/4 e^2.
+void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
+  if (meshing.options.patch_count > 0 && meshing.patch_size_m <= 0.0) {
+    bool own = false;
+    for (const PendingSurface& p : m_pending) own = own || p.patch_size_m > 0.0;
+    if (!own) return;  // patch_count sets the total itself
+  }
+  const double per_patch = std::sqrt(3.0) / 4.0;  // m^2 per patch of unit edge
+  double global_patches = 0.0, total = 0.0;
+  for (const PendingSurface& p : m_pending) {
+    if (p.patch_size_m > 0.0) {
+      const double n = p.area_m2 / (per_patch * p.patch_size_m * p.patch_size_m);
+      total += n;
+      if (n > max_patch_count)
+        m_checker.error(pointer_append(p.pointer, "patch_size"),
+                        "patch_size " + format_number(p.patch_size_m) + " m would make about " +
+                            format_number(std::round(n)) + " patches of this shape (at most " +
+                            format_number(max_patch_count) + "): raise it");
+    } else if (meshing.patch_size_m > 0.0) {
+      global_patches += p.area_m2 / (per_patch * meshing.patch_size_m * meshing.patch_size_m);
+    }
+  }
+  total += global_patches;
+  if (global_patches > max_patch_count)
+    m_checker.error("/meshing/patch_size",
+                    "patch_size " + format_number(meshing.patch_size_m) + " m would make about " +
+                        format_number(std::round(global_patches)) + " patches (at most " +
+                        format_number(max_patch_count) + "): raise it or use patch_count");
+  else if (total > max_patch_count && !m_checker.diagnostics().has_errors())
+    m_checker.error("/meshing", "the shapes' patch sizes would make about " +
+                                    format_number(std::round(total)) + " patches (at most " +
+                                    format_number(max_patch_count) + "): raise them");
 }
 
 void SceneReader::check_emitters(const Scene& scene) {

@@ -18,6 +18,10 @@ inline constexpr int scene_format_version = 1;
 /// memory (the solver stores one radiosity per patch and bin).
 inline constexpr int max_bin_count = 4096;
 
+/// Largest accepted number of patches ("meshing.patch_count", and the estimate for a
+/// "patch_size"): more would exhaust memory in meshing and in the solve.
+inline constexpr int max_patch_count = 10000000;
+
 /// Load the scene file: parse, check everything, read the mesh and spectrum files it names
 /// (paths relative to its folder) and mesh all surfaces. Every problem found is added to
 /// diagnostics; if any is an error, throws InputError carrying all of them. Warnings are kept in

@@ -59,6 +59,7 @@ constexpr SolutionArrayUnit units_table[] = {
     {"solver_escaped_w", "field", "W (summed over the bins)"},
     {"solver_residual", "field", "1 (relative to the emitted power)"},
     {"time_form_factors_s", "field", "s"},
+    {"time_visibility_s", "field", "s (shadow rays, part of time_form_factors_s)"},
     {"time_solve_s", "field", "s"},
     {"time_total_s", "field", "s"},
     {"peak_memory_mb", "field", "MB"},
@@ -73,6 +74,9 @@ std::span<const SolutionArrayUnit> solution_array_units() { return detail::units
 namespace {
 
 using detail::hex;
+
+using RowMajorMap =
+    Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 /// Component names "412.3nm": the bin centres, so ParaView lists one entry per bin.
 std::vector<std::string> bin_names(const WavelengthGrid& grid) {
@@ -91,9 +95,8 @@ vtkSmartPointer<vtkFloatArray> float_array(const char* name, const Eigen::Matrix
   a->SetName(name);
   a->SetNumberOfComponents(static_cast<int>(m.cols()));
   a->SetNumberOfTuples(m.rows());
-  float* out = a->GetPointer(0);
-  for (Eigen::Index r = 0; r < m.rows(); ++r)
-    for (Eigen::Index c = 0; c < m.cols(); ++c) *out++ = m(r, c);
+  // VTK stores tuple after tuple (row-major); Eigen's matrices are column-major.
+  RowMajorMap(a->GetPointer(0), m.rows(), m.cols()) = m;
   for (std::size_t c = 0; c < component_names.size(); ++c)
     a->SetComponentName(static_cast<vtkIdType>(c), component_names[c].c_str());
   return a;
@@ -273,6 +276,7 @@ void add_report_fields(vtkFieldData* fd, const SolverReport& r) {
   seed->InsertNextValue(r.seed);
   fd->AddArray(seed);
   add_number(fd, "time_form_factors_s", r.form_factor_seconds);
+  add_number(fd, "time_visibility_s", r.visibility_seconds);
   add_number(fd, "time_solve_s", r.solve_seconds);
   add_number(fd, "time_total_s", r.total_seconds);
   add_number(fd, "peak_memory_mb", r.peak_memory_mb);
@@ -324,6 +328,7 @@ void write_solution(const std::filesystem::path& file, const Solution& solution)
     writer->EncodeAppendedDataOff();  // raw binary, not base64
     writer->SetCompressorTypeToZLib();
     writer->SetHeaderTypeToUInt64();
+    writer->SetCompressionLevel(1);
     if (writer->Write() != 1 || !messages.errors.empty())
       throw OutputError("cannot write '" + file.string() + "': " +
                         (messages.errors.empty() ? std::string("the VTK writer failed")

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -248,6 +249,39 @@ void fail_input(const fs::path& file, const std::string& message) {
   throw InputError(std::move(d));
 }
 
+/// VTK 9.1's XML reader dereferences a null array (SEGV in ReadXMLInformation) when a
+/// <DataArray> or <Array> names a type it does not know (found by fuzz_solution: "Float65"), so
+/// the XML part is checked first. The writer uses only these types.
+void check_array_types(const fs::path& file, std::istream& in, std::uintmax_t size) {
+  static const std::set<std::string> known = {"Int8",   "UInt8",  "Int16",   "UInt16",
+                                              "Int32",  "UInt32", "Int64",   "UInt64",
+                                              "Float32", "Float64", "String", "Bit"};
+  // The XML part ends where the raw appended data begins (or at the end of the file).
+  std::string xml;
+  std::string chunk(65536, '\0');
+  in.clear();
+  in.seekg(0);
+  while (xml.size() < size && xml.find("<AppendedData") == std::string::npos) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    if (in.gcount() <= 0) break;
+    xml.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  xml.resize(std::min(xml.size(), xml.find("<AppendedData")));
+  for (const char* element : {"<DataArray", "<Array"}) {
+    for (std::size_t at = xml.find(element); at != std::string::npos; at = xml.find(element, at + 1)) {
+      const std::size_t end = xml.find('>', at);
+      const std::size_t type = xml.find(" type=\"", at);
+      if (type == std::string::npos || type > end) continue;
+      const std::size_t close = xml.find('"', type + 7);
+      const std::string name = xml.substr(type + 7, close == std::string::npos ? 0 : close - type - 7);
+      if (!known.count(name))
+        fail_input(file, "corrupted: a data array has the unknown type \"" + name.substr(0, 40) +
+                             "\"");
+    }
+  }
+  in.clear();
+}
+
 void check_solution_file(const fs::path& file) {
   std::error_code ec;
   const fs::file_status status = fs::status(file, ec);
@@ -272,7 +306,7 @@ void check_solution_file(const fs::path& file) {
   if (tail.size() < 10 || tail.compare(tail.size() - 10, 10, "</VTKFile>") != 0)
     fail_input(file, "truncated: it does not end with </VTKFile> (was writing or copying it "
                "interrupted?)");
-  in.clear();
+  check_array_types(file, in, size);
   check_appended_blocks(file, in, size);
 }
 

@@ -1,20 +1,14 @@
 // Reading the solution file back (written by solution_file.cpp): every problem becomes an
 // InputError naming the file; VTK's own messages are collected, never printed.
 #include <algorithm>
-#include <fstream>
 #include <optional>
-#include <sstream>
 
-#include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkIntArray.h>
-#include <vtkLogger.h>
-#include <vtkObjectFactory.h>
-#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -159,9 +153,9 @@ Eigen::MatrixXf SolutionReader::matrix(vtkDataSetAttributes* attributes, const c
   vtkFloatArray* a = array<vtkFloatArray>(attributes, location, name, bins, tuples);
   Eigen::MatrixXf m(tuples, bins);
   if (!a) return m;
-  const float* in = a->GetPointer(0);
-  for (vtkIdType r = 0; r < tuples; ++r)
-    for (int c = 0; c < bins; ++c) m(r, c) = *in++;
+  // VTK stores tuple after tuple (row-major); Eigen's matrices are column-major.
+  m = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      a->GetPointer(0), tuples, bins);
   return m;
 }
 
@@ -237,6 +231,7 @@ void SolutionReader::read_report(SolverReport& r) {
   get("solver_threads", r.threads);
   if (vtkAbstractArray* seed = field("solver_seed")) r.seed = seed->GetVariantValue(0).ToTypeUInt64();
   get("time_form_factors_s", r.form_factor_seconds);
+  get("time_visibility_s", r.visibility_seconds);
   get("time_solve_s", r.solve_seconds);
   get("time_total_s", r.total_seconds);
   get("peak_memory_mb", r.peak_memory_mb);

@@ -1,6 +1,7 @@
 #include "radiosity/cluster_tree.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -9,31 +10,48 @@
 
 namespace relrad {
 
-ClusterTree::ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2) {
+ClusterTree::ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2,
+                         std::span<const double> max_reflectance) {
   const int n = mesh.face_count();
   m_order.resize(n);
   std::iota(m_order.begin(), m_order.end(), 0);
   m_leaf.assign(n, -1);
   m_nodes.reserve(std::max(1, 2 * n - 1));
-  if (n > 0) build(mesh, emission_w_m2, 0, n);
+  if (n > 0) build(mesh, emission_w_m2, max_reflectance, 0, n);
   m_area_prefix.resize(n + 1, 0.0);
   for (int k = 0; k < n; ++k) m_area_prefix[k + 1] = m_area_prefix[k] + mesh.area(m_order[k]);
 }
 
-int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission, int first,
-                       int count) {
+int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission,
+                       std::span<const double> reflectance, int first, int count) {
   const int index = static_cast<int>(m_nodes.size());
   m_nodes.emplace_back();
   Eigen::AlignedBox3d box, centroids;
-  double area = 0.0, max_emission = 0.0;
+  double area = 0.0, max_emission = 0.0, max_rho = 0.0;
+  Eigen::Vector3d vector_area = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
   for (int k = first; k < first + count; ++k) {
     const int f = m_order[k];
     for (int v : mesh.triangle(f)) box.extend(mesh.point(v));
     centroids.extend(mesh.centroid(f));
     area += mesh.area(f);
+    vector_area += mesh.area(f) * mesh.normal(f);
+    weighted += mesh.area(f) * mesh.centroid(f);
     max_emission = std::max(max_emission, emission[f]);
+    max_rho = std::max(max_rho, reflectance[f]);
   }
   ClusterNode node;
+  node.box = box;
+  node.vector_area = vector_area;
+  node.centroid = weighted / area;
+  // Cone axis along the vector area (the first normal when the patches cancel out).
+  const double va = vector_area.norm();
+  node.axis = va > 1e-12 * area ? Eigen::Vector3d(vector_area / va) : mesh.normal(m_order[first]);
+  double min_cos = 1.0;
+  for (int k = first; k < first + count; ++k)
+    min_cos = std::min(min_cos, node.axis.dot(mesh.normal(m_order[k])));
+  node.cone = std::acos(std::clamp(min_cos, -1.0, 1.0));
+  node.flat = node.cone < 1e-5;
+  node.max_reflectance = max_rho;
   node.center = box.center();
   node.radius = 0.5 * box.diagonal().norm();
   node.area = area;
@@ -55,8 +73,8 @@ int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission, 
                      const double ca = mesh.centroid(a)[axis], cb = mesh.centroid(b)[axis];
                      return ca < cb || (ca == cb && a < b);
                    });
-  node.child[0] = build(mesh, emission, first, half);
-  node.child[1] = build(mesh, emission, first + half, count - half);
+  node.child[0] = build(mesh, emission, reflectance, first, half);
+  node.child[1] = build(mesh, emission, reflectance, first + half, count - half);
   m_nodes[index] = node;
   return index;
 }

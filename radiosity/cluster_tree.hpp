@@ -1,24 +1,39 @@
-// A bounding-volume hierarchy of clusters over the patches: the source side of hierarchical
-// radiosity with clustering (Smits, Arvo, Greenberg 1994).
+// A bounding-volume hierarchy of clusters over the patches: both ends of the links of
+// hierarchical radiosity with clustering (Smits, Arvo, Greenberg 1994; Sillion 1995).
 #pragma once
 
 #include <span>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace relrad {
 
 class PatchMesh;
 
-/// One cluster: the patches order()[first, first + count), bounded by the sphere (center,
-/// radius) in m, total area in m^2. Leaves hold exactly one patch; children = -1 there.
+/// One cluster: the patches order()[first, first + count), bounded by the box `box` and the
+/// sphere (center, radius) around its centre, in m; total area in m^2. Leaves hold exactly one
+/// patch; children = -1 there.
 struct ClusterNode {
+  Eigen::AlignedBox3d box;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double radius = 0.0;
   double area = 0.0;
+  /// Area-weighted centroid of the patches, m.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  /// Vector area sum_k A_k n_k (m^2): the projected area toward u is vector_area . u whenever
+  /// every patch faces u.
+  Eigen::Vector3d vector_area = Eigen::Vector3d::Zero();
+  /// Normal cone: unit axis and half-angle (rad) holding every patch normal.
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double cone = 0.0;
+  /// Every patch has the same normal (cone below 1e-5 rad): one plane, one orientation.
+  bool flat = true;
   /// Largest emitted exitance of a patch inside, summed over bins, W m^-2.
   double max_emission = 0.0;
+  /// Largest reflectance of a patch inside (largest over bins), dimensionless.
+  double max_reflectance = 0.0;
   int first = 0, count = 0;
   int child[2] = {-1, -1};
   int patch = -1;
@@ -29,8 +44,9 @@ struct ClusterNode {
 /// in depth-first pre-order (parents before children), node 0 is the root. Deterministic.
 class ClusterTree {
  public:
-  /// emission_w_m2: per patch, emitted exitance summed over bins (W m^-2).
-  ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2);
+  /// Per patch: emitted exitance summed over bins (W m^-2) and largest reflectance over bins.
+  ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2,
+              std::span<const double> max_reflectance);
 
   const std::vector<ClusterNode>& nodes() const { return m_nodes; }
   const ClusterNode& node(int n) const { return m_nodes[n]; }
@@ -43,7 +59,8 @@ class ClusterTree {
   int sample_patch(int n, double u) const;
 
  private:
-  int build(const PatchMesh& mesh, std::span<const double> emission, int first, int count);
+  int build(const PatchMesh& mesh, std::span<const double> emission,
+            std::span<const double> reflectance, int first, int count);
 
   std::vector<ClusterNode> m_nodes;
   std::vector<int> m_order;

@@ -90,8 +90,9 @@ double point_triangle_form_factor(const Eigen::Vector3d& p, const Eigen::Vector3
 int form_factor_quadrature_level(const PatchMesh& mesh, int i, int j) {
   const double d = (mesh.centroid(i) - mesh.centroid(j)).norm();
   const double ratio = d / (patch_radius(mesh, i) + patch_radius(mesh, j));
-  // Thresholds keep the midpoint-rule error of the 1/r^2 integrand near 1 % of F per pair and
+  // Thresholds keep the quadrature error of the 1/r^2 integrand near 1 % of F per pair and
   // far below that in sums over many pairs (test_form_factor: analytic values, reciprocity).
+  if (ratio > 12.0) return -1;
   if (ratio > 6.0) return 0;
   if (ratio > 3.0) return 1;
   if (ratio > 1.5) return 2;
@@ -107,12 +108,18 @@ double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int lev
     for (const auto& c : cells) subdivide(c, next);
     cells.swap(next);
   }
+  // Per cell the 3-point interior rule (barycentrics 2/3, 1/6, 1/6), exact for quadratics:
+  // one order above the centroid rule, which left 1-2 % reciprocity gaps at moderate distance.
+  if (level < 0)  // far apart: the centroid alone, O((size / distance)^2) relative error
+    return point_triangle_form_factor((cells[0][0] + cells[0][1] + cells[0][2]) / 3.0, n,
+                                      src[0], src[1], src[2]);
   double sum = 0.0;
-  for (const auto& c : cells) {
-    const Eigen::Vector3d p = (c[0] + c[1] + c[2]) / 3.0;
-    sum += point_triangle_form_factor(p, n, src[0], src[1], src[2]);
-  }
-  return sum / static_cast<double>(cells.size());
+  for (const auto& c : cells)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d p = (4.0 * c[k] + c[(k + 1) % 3] + c[(k + 2) % 3]) / 6.0;
+      sum += point_triangle_form_factor(p, n, src[0], src[1], src[2]);
+    }
+  return sum / static_cast<double>(3 * cells.size());
 }
 
 double patch_form_factor(const PatchMesh& mesh, const RayEngine& engine, int i, int j, int rays,

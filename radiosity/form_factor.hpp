@@ -47,12 +47,14 @@ double point_triangle_form_factor(const Eigen::Vector3d& p, const Eigen::Vector3
                                   const Eigen::Vector3d& v2);
 
 /// Receiver quadrature level for patches i -> j: 4^level equal-area sub-triangles of i, chosen
-/// from the ratio of centroid distance to patch size (0 far away, 3 for neighbours).
+/// from the ratio of centroid distance to patch size (3 for neighbours, 0 far away, and -1, the
+/// centroid alone, farther still).
 int form_factor_quadrature_level(const PatchMesh& mesh, int i, int j);
 
 /// Unoccluded patch form factor F_ij = (1/A_i) int_{A_i} F_{dA -> j} dA: the contour formula at
-/// the centroids of 4^level sub-triangles of i (midpoint rule; the integrand has at most a log
-/// singularity at a shared edge, which no quadrature point touches). Dimensionless.
+/// the 3 interior points (barycentrics 2/3, 1/6, 1/6) of each of 4^level sub-triangles of i
+/// (exact for quadratics; the integrand has at most a log singularity at a shared edge, which
+/// no quadrature point touches); level -1: the contour formula at i's centroid. Dimensionless.
 double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int level);
 
 /// F_ij with visibility: the unoccluded value times the unoccluded fraction of `rays` segments

@@ -1,8 +1,8 @@
 #include "radiosity/hierarchy.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <limits>
 #include <numbers>
 
 #include <tbb/blocked_range.h>
@@ -12,31 +12,24 @@
 #include "mesh/ray_engine.hpp"
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/form_factor.hpp"
+#include "radiosity/link_oracle.hpp"
 
 namespace relrad {
 
 namespace {
 
-struct Link {
-  int source;
-  float factor;
+using Clock = std::chrono::steady_clock;
+
+struct Pair {
+  int a, b;
 };
 
-// A link waiting for its shadow rays: F = unoccluded * visible fraction (leaf source), or
-// the sum of per-sample point-pair values g over the unoccluded samples (cluster source).
-struct Pending {
-  int source;
-  bool leaf;
-  double value;
-  int first_ray, ray_count;
-};
-
-struct Scratch {
-  std::vector<int> stack;
-  std::vector<Pending> pending;
-  std::vector<Ray> rays;
-  std::vector<double> weight;  // per ray: g for cluster samples, 1 for leaf samples
-  std::vector<unsigned char> hit;
+// A linked pair waiting for its rays: F_ab = A_b sum_r g_r v_r and F_ba = A_a sum_r g_r v_r
+// over its rays [first, first + count), v_r = 1 for an unoccluded ray.
+struct Candidate {
+  int a, b;
+  long long first = 0;
+  int count = 0;
 };
 
 Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
@@ -50,99 +43,103 @@ Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
   return r;
 }
 
-class Gatherer {
+/// Breadth-first refinement from the root's self-link; returns the linked pairs in a fixed
+/// order (each round's pairs in the order of their parents).
+std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle) {
+  std::vector<Pair> frontier{{0, 0}}, next, linked;
+  std::vector<PairAction> action;
+  while (!frontier.empty()) {
+    action.resize(frontier.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, frontier.size(), 1024),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k != r.end(); ++k)
+                          action[k] = oracle.classify(frontier[k].a, frontier[k].b);
+                      });
+    next.clear();
+    for (std::size_t k = 0; k < frontier.size(); ++k) {
+      const Pair p = frontier[k];
+      const ClusterNode& a = tree.node(p.a);
+      const ClusterNode& b = tree.node(p.b);
+      switch (action[k]) {
+        case PairAction::drop: break;
+        case PairAction::link: linked.push_back(p); break;
+        case PairAction::split_a:
+          next.push_back({a.child[0], p.b});
+          next.push_back({a.child[1], p.b});
+          break;
+        case PairAction::split_b:
+          next.push_back({p.a, b.child[0]});
+          next.push_back({p.a, b.child[1]});
+          break;
+        case PairAction::split_self:
+          next.push_back({a.child[0], a.child[0]});
+          next.push_back({a.child[1], a.child[1]});
+          next.push_back({a.child[0], a.child[1]});
+          break;
+      }
+    }
+    frontier.swap(next);
+  }
+  return linked;
+}
+
+class Sampler {
  public:
-  Gatherer(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
+  Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
       : m_mesh(mesh), m_tree(tree), m_opt(options) {}
 
-  // Refine receiver i against the tree; appends pending links and their rays to s.
-  void refine(int i, Scratch& s) const {
-    const ClusterNode& ri = m_tree.node(m_tree.leaf_of(i));
-    const Eigen::Vector3d& ci = m_mesh.centroid(i);
-    const Eigen::Vector3d& ni = m_mesh.normal(i);
-    s.stack.assign(1, 0);
-    while (!s.stack.empty()) {
-      const int n = s.stack.back();
-      s.stack.pop_back();
-      const ClusterNode& node = m_tree.node(n);
-      const Eigen::Vector3d to = node.center - ci;
-      // Whole bounding sphere behind the receiver's plane: invisible from every point of i.
-      if (ni.dot(to) <= -node.radius) continue;
-      if (node.leaf()) {
-        if (node.patch != i) leaf_link(i, n, s);
-        continue;
-      }
-      const double d = to.norm();
-      if (d < 2.0 * node.radius + ri.radius || !acceptable(ni, to, d, node)) {
-        s.stack.push_back(node.child[1]);
-        s.stack.push_back(node.child[0]);
-        continue;
-      }
-      cluster_link(i, n, s);
+  /// Rays of pair c into rays[c.first, c.first + K) with weights g (m^-2 per ray, see
+  /// Candidate); c.count = rays written.
+  void sample(Candidate& c, Ray* rays, double* g) const {
+    const ClusterNode& a = m_tree.node(c.a);
+    const ClusterNode& b = m_tree.node(c.b);
+    const int k_total = std::max(1, m_opt.shadow_rays);
+    const auto u = [&](int k, int d) { return hash_uniform(m_opt.seed, c.a, c.b, 8 * k + d); };
+    const int shift = static_cast<int>(u(k_total, 0) * k_total);
+    // Unoccluded geometry: the contour form factor for two patches; for clusters the unbiased
+    // point-pair estimate at the shadow rays' end points (a far-field estimate from the vector
+    // areas was tried: deterministic, but its O((r/d)^2) bias broke the 0.5 % furnace check).
+    double g_all = -1.0;
+    if (a.leaf() && b.leaf()) {
+      const bool a_recv = a.area < b.area || (a.area == b.area && a.patch < b.patch);
+      const int r = a_recv ? a.patch : b.patch, s = a_recv ? b.patch : a.patch;
+      const double f = patch_form_factor_unoccluded(m_mesh, r, s,
+                                                    form_factor_quadrature_level(m_mesh, r, s));
+      g_all = f / (m_mesh.area(s) * k_total);
     }
+    if (g_all == 0.0) {
+      c.count = 0;
+      return;
+    }
+    int n = 0;
+    for (int k = 0; k < k_total; ++k) {
+      const int kb = (k + shift) % k_total;
+      const int i = m_tree.sample_patch(c.a, (k + u(k, 0)) / k_total);
+      const int j = m_tree.sample_patch(c.b, (kb + u(k, 1)) / k_total);
+      const Eigen::Vector3d p = point(i, a.leaf() ? k : -1, u(k, 2), u(k, 3));
+      const Eigen::Vector3d q = point(j, b.leaf() ? kb : -1, u(k, 4), u(k, 5));
+      double gk = g_all;
+      if (gk < 0.0) {
+        const Eigen::Vector3d w = q - p;
+        const double d2 = w.squaredNorm();
+        const double ci = m_mesh.normal(i).dot(w), cj = -m_mesh.normal(j).dot(w);
+        if (ci <= 0.0 || cj <= 0.0 || d2 <= 0.0) continue;
+        gk = ci * cj / (std::numbers::pi * d2 * d2 * k_total);
+      }
+      rays[n] = segment(p, q, i, j);
+      g[n++] = gk;
+    }
+    c.count = n;
   }
 
  private:
-  // BF criterion: upper estimate of F (cosine at the receiver bounded over the sphere's cone,
-  // 1 at the source, nearest distance) times the cluster's radiosity estimate.
-  bool acceptable(const Eigen::Vector3d& ni, const Eigen::Vector3d& to, double d,
-                  const ClusterNode& node) const {
-    const double theta = std::acos(std::clamp(ni.dot(to) / d, -1.0, 1.0));
-    const double beta = std::asin(std::min(1.0, node.radius / d));
-    const double cos_max = theta <= beta ? 1.0 : std::cos(theta - beta);
-    const double gap = d - node.radius;
-    const double f_est = node.area * cos_max / (std::numbers::pi * gap * gap);
-    return f_est * (node.max_emission + m_opt.b_ambient) <= m_opt.epsilon * m_opt.b_reference;
-  }
-
-  void leaf_link(int i, int n, Scratch& s) const {
-    const int j = m_tree.node(n).patch;
-    if (m_mesh.normal(j).dot(m_mesh.centroid(i) - m_mesh.centroid(j)) <=
-        -m_tree.node(m_tree.leaf_of(i)).radius)
-      return;  // receiver entirely behind the one-sided source
-    const double f =
-        patch_form_factor_unoccluded(m_mesh, i, j, form_factor_quadrature_level(m_mesh, i, j));
-    if (f <= 0.0) return;
-    const auto a = m_mesh.triangle(i), b = m_mesh.triangle(j);
-    const int first = static_cast<int>(s.rays.size());
-    for (int k = 0; k < m_opt.shadow_rays; ++k) {
-      const auto u = [&](int c) { return hash_uniform(m_opt.seed, i, n, 4 * k + c); };
-      const Eigen::Vector3d p = sample_triangle_stratum(m_mesh.point(a[0]), m_mesh.point(a[1]),
-                                                        m_mesh.point(a[2]), k, u(0), u(1));
-      const Eigen::Vector3d q = sample_triangle_stratum(m_mesh.point(b[0]), m_mesh.point(b[1]),
-                                                        m_mesh.point(b[2]), k + k / 4, u(2), u(3));
-      s.rays.push_back(segment(p, q, i, j));
-      s.weight.push_back(1.0);
-    }
-    s.pending.push_back({n, true, f, first, m_opt.shadow_rays});
-  }
-
-  // Stratified area-weighted point pairs: unbiased for the area-averaged form factor including
-  // the true orientation of every patch in the cluster.
-  void cluster_link(int i, int n, Scratch& s) const {
-    const ClusterNode& node = m_tree.node(n);
-    const auto a = m_mesh.triangle(i);
-    const Eigen::Vector3d& ni = m_mesh.normal(i);
-    const int k_total = std::max(1, m_opt.shadow_rays);
-    const int first = static_cast<int>(s.rays.size());
-    for (int k = 0; k < k_total; ++k) {
-      const auto u = [&](int c) { return hash_uniform(m_opt.seed, i, n, 5 * k + c); };
-      const int j = m_tree.sample_patch(n, (k + u(4)) / k_total);
-      const auto b = m_mesh.triangle(j);
-      const Eigen::Vector3d p = sample_triangle_stratum(m_mesh.point(a[0]), m_mesh.point(a[1]),
-                                                        m_mesh.point(a[2]), k, u(0), u(1));
-      const Eigen::Vector3d q =
-          sample_triangle(m_mesh.point(b[0]), m_mesh.point(b[1]), m_mesh.point(b[2]), u(2), u(3));
-      const Eigen::Vector3d w = q - p;
-      const double d2 = w.squaredNorm();
-      const double cos_i = ni.dot(w), cos_j = -m_mesh.normal(j).dot(w);
-      if (cos_i <= 0.0 || cos_j <= 0.0) continue;
-      const double g = cos_i * cos_j / (d2 * d2 * std::numbers::pi) * node.area / k_total;
-      s.rays.push_back(segment(p, q, i, j));
-      s.weight.push_back(g);
-    }
-    const int count = static_cast<int>(s.rays.size()) - first;
-    if (count > 0) s.pending.push_back({n, false, 0.0, first, count});
+  // Uniform point of the patch; in quarter `stratum` of it when stratum >= 0.
+  Eigen::Vector3d point(int face, int stratum, double u1, double u2) const {
+    const auto t = m_mesh.triangle(face);
+    if (stratum < 0)
+      return sample_triangle(m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2]), u1, u2);
+    return sample_triangle_stratum(m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2]),
+                                   stratum, u1, u2);
   }
 
   const PatchMesh& m_mesh;
@@ -150,65 +147,99 @@ class Gatherer {
   const LinkOptions& m_opt;
 };
 
-// All links of receiver i, finalised with one batched occlusion query.
-long long receiver_links(const Gatherer& gatherer, const RayEngine& engine, int i, Scratch& s,
-                         std::vector<Link>& out, long long& leaf_links) {
-  s.pending.clear();
-  s.rays.clear();
-  s.weight.clear();
-  gatherer.refine(i, s);
-  s.hit.resize(s.rays.size());
-  if (!s.rays.empty()) engine.occluded(s.rays, s.hit);
-  out.clear();
-  out.reserve(s.pending.size());
-  for (const Pending& p : s.pending) {
-    double visible = 0.0;
-    for (int r = p.first_ray; r < p.first_ray + p.ray_count; ++r)
-      if (!s.hit[r]) visible += s.weight[r];
-    const double f = p.leaf ? p.value * visible / p.ray_count : visible;
-    if (f > 0.0) out.push_back({p.source, static_cast<float>(f)});
-    leaf_links += p.leaf ? 1 : 0;
+struct HalfLink {
+  int receiver, source;
+  float factor;
+};
+
+/// Rays for a block of candidates, cast in one parallel batch; appends the two directed links
+/// of every pair with a nonzero form factor.
+void finish_block(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
+                  std::vector<Candidate>& block, int k_total, std::vector<HalfLink>& out,
+                  LinkSet& links) {
+  const std::size_t n = block.size();
+  std::vector<Ray> rays(n * k_total);
+  std::vector<double> g(n * k_total);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t c = r.begin(); c != r.end(); ++c)
+                        sampler.sample(block[c], &rays[c * k_total], &g[c * k_total]);
+                    });
+  // Compact to one dense array (fixed order), then cast it in 16-wide packets.
+  long long total = 0;
+  for (Candidate& c : block) {
+    const long long from = static_cast<long long>(&c - block.data()) * k_total;
+    c.first = total;
+    for (int r = 0; r < c.count; ++r) {
+      rays[total + r] = rays[from + r];
+      g[total + r] = g[from + r];
+    }
+    total += c.count;
   }
-  return static_cast<long long>(s.rays.size());
+  std::vector<unsigned char> hit(total);
+  const auto t_vis = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<long long>(0, total, 1024),
+                    [&](const tbb::blocked_range<long long>& r) {
+                      engine.occluded(std::span<const Ray>(&rays[r.begin()], r.size()),
+                                      std::span<unsigned char>(&hit[r.begin()], r.size()));
+                    });
+  links.visibility_seconds += std::chrono::duration<double>(Clock::now() - t_vis).count();
+  links.rays += total;
+  for (const Candidate& c : block) {
+    double t = 0.0;
+    for (int r = 0; r < c.count; ++r)
+      if (!hit[c.first + r]) t += g[c.first + r];
+    if (t <= 0.0) continue;
+    const ClusterNode& a = tree.node(c.a);
+    const ClusterNode& b = tree.node(c.b);
+    out.push_back({c.a, c.b, static_cast<float>(b.area * t)});
+    out.push_back({c.b, c.a, static_cast<float>(a.area * t)});
+    links.leaf_links += a.leaf() && b.leaf() ? 2 : 0;
+  }
 }
 
 }  // namespace
 
 LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEngine& engine,
                     const LinkOptions& options, const std::function<void(double)>& progress) {
-  const int n = mesh.face_count();
-  const Gatherer gatherer(mesh, tree, options);
-  std::vector<std::vector<Link>> per(n);
-  std::vector<long long> rays(n, 0), leaves(n, 0);
-  // Blocks only pace the progress report; results do not depend on them.
-  const int blocks = std::clamp(n / 256, 1, 100);
-  for (int b = 0; b < blocks; ++b) {
-    const int lo = static_cast<int>(static_cast<long long>(n) * b / blocks);
-    const int hi = static_cast<int>(static_cast<long long>(n) * (b + 1) / blocks);
-    tbb::parallel_for(tbb::blocked_range<int>(lo, hi, 16), [&](const tbb::blocked_range<int>& r) {
-      Scratch scratch;
-      for (int i = r.begin(); i != r.end(); ++i)
-        rays[i] = receiver_links(gatherer, engine, i, scratch, per[i], leaves[i]);
-    });
-    if (progress) progress(static_cast<double>(b + 1) / blocks);
-  }
+  const auto t0 = Clock::now();
   LinkSet links;
-  links.offsets.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i) {
-    links.offsets[i + 1] = links.offsets[i] + static_cast<long long>(per[i].size());
-    links.rays += rays[i];
-    links.leaf_links += leaves[i];
+  const int nodes = tree.node_count();
+  links.offsets.assign(nodes + 1, 0);
+  if (nodes == 0) return links;
+  const LinkOracle oracle(tree, options);
+  const std::vector<Pair> pairs = refine_pairs(tree, oracle);
+  if (progress) progress(0.1);
+
+  const Sampler sampler(mesh, tree, options);
+  const int k_total = std::max(1, options.shadow_rays);
+  // Blocks bound the ray buffers (about 40 MB) and pace the progress report.
+  const std::size_t block_size = std::max<std::size_t>(4096, (1u << 20) / k_total);
+  std::vector<HalfLink> half;
+  std::vector<Candidate> block;
+  for (std::size_t start = 0; start < pairs.size(); start += block_size) {
+    const std::size_t end = std::min(pairs.size(), start + block_size);
+    block.clear();
+    for (std::size_t k = start; k < end; ++k) block.push_back({pairs[k].a, pairs[k].b});
+    finish_block(sampler, engine, tree, block, k_total, half, links);
+    if (progress) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
   }
-  links.source.resize(links.offsets[n]);
-  links.factor.resize(links.offsets[n]);
-  tbb::parallel_for(0, n, [&](int i) {
-    long long k = links.offsets[i];
-    for (const Link& l : per[i]) {
-      links.source[k] = l.source;
-      links.factor[k++] = l.factor;
-    }
-    std::vector<Link>().swap(per[i]);
-  });
+
+  // Group by receiver node: a stable counting sort keeps the deterministic order.
+  for (const HalfLink& h : half) ++links.offsets[h.receiver + 1];
+  for (int r = 0; r < nodes; ++r) links.offsets[r + 1] += links.offsets[r];
+  std::vector<long long> cursor(links.offsets.begin(), links.offsets.end() - 1);
+  links.source.resize(half.size());
+  links.factor.resize(half.size());
+  links.direction.resize(half.size());
+  for (const HalfLink& h : half) {
+    const long long k = cursor[h.receiver]++;
+    links.source[k] = h.source;
+    links.factor[k] = h.factor;
+    links.direction[k] =
+        (tree.node(h.receiver).center - tree.node(h.source).center).normalized().cast<float>();
+  }
+  links.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return links;
 }
 

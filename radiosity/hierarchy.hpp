@@ -1,10 +1,14 @@
-// Link refinement for hierarchical radiosity with clustering: every receiver patch gathers from
-// the cluster tree, through links whose estimated transport is below the refinement threshold.
+// Link refinement for two-sided hierarchical radiosity with clustering (Hanrahan, Salzman,
+// Aupperle 1991; Smits, Arvo, Greenberg 1994; Sillion 1995): links between arbitrary node
+// pairs of the cluster tree, refined from the root's self-link by a BF oracle.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace relrad {
 
@@ -14,33 +18,46 @@ class ClusterTree;
 
 /// Refinement settings. Radiosities are scalars summed over bins, W m^-2.
 struct LinkOptions {
-  /// Relative threshold: a link to a cluster is kept when its estimated irradiance contribution
-  /// F_est * B_est is at most epsilon * b_reference; otherwise the cluster is split.
+  /// BF oracle: a node pair is linked when, both ways, (upper bound of the form factor) x
+  /// (source radiosity estimate) x (largest receiver reflectance) [x variation, below]
+  /// <= epsilon * b_reference; otherwise the larger node is split.
   double epsilon = 0.01;
+  /// Weight the transport by the relative variation of the kernel over the pair,
+  /// min(1, 2 (r_a + r_b) / d): an estimate of the link's error rather than its size. Off:
+  /// the coarser links it allows lose energy (open problem, see the solver report).
+  bool variation_weighted = false;
   /// Mean radiosity of the scene, W m^-2 (the scale the error is relative to).
   double b_reference = 1.0;
-  /// Estimated reflected radiosity added to every cluster's emission in B_est, W m^-2.
+  /// First pass: a node's radiosity estimate is its largest emission plus b_ambient (W m^-2).
   double b_ambient = 0.0;
-  /// Shadow rays per link (and point pairs per cluster link).
+  /// BF re-refinement: per node, the largest radiosity of a patch inside from an earlier solve
+  /// (W m^-2); replaces the first-pass estimate when not empty.
+  std::span<const double> node_radiosity;
+  /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
   std::uint64_t seed = 1;
 };
 
-/// All links, grouped by receiver patch: links of patch i are [offsets[i], offsets[i+1]).
-/// factor[k] is the area-averaged form factor from the receiver to cluster node source[k]
-/// (dimensionless), visibility included; irradiance H_i = sum_k factor[k] * B(source[k]).
+/// All links, grouped by receiver node: links of node r are [offsets[r], offsets[r+1]).
+/// factor[k] is the form factor from receiver r to source[k], area-averaged over r, visibility
+/// included (dimensionless); direction[k] the unit vector from the source's to the receiver's
+/// centre, which orients the push of a non-flat receiver and the radiation of a non-flat source.
 struct LinkSet {
   std::vector<long long> offsets;
   std::vector<int> source;
   std::vector<float> factor;
+  std::vector<Eigen::Vector3f> direction;
   long long rays = 0;
   long long leaf_links = 0;
+  /// Wall time of the ray casting alone and of the whole link construction, s.
+  double visibility_seconds = 0.0, total_seconds = 0.0;
   long long size() const { return static_cast<long long>(source.size()); }
 };
 
-/// Refine links for every receiver patch against the tree, starting at the root. Each receiver
-/// is independent and draws its random numbers from (seed, receiver, source), so the result is
-/// identical for any number of TBB threads. progress(fraction) is called from this thread.
+/// Refine links over all node pairs starting at the root's self-link; cast every link's shadow
+/// rays in large batches. Random numbers come from (seed, node pair, sample), every parallel
+/// step writes fixed slots, so the result is identical for any number of TBB threads.
+/// progress(fraction) is called from this thread.
 LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEngine& engine,
                     const LinkOptions& options, const std::function<void(double)>& progress);
 

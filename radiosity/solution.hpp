@@ -23,6 +23,8 @@ struct SolverReport {
   long long links = 0;             // links or matrix entries
   long long rays = 0;              // visibility rays cast
   double form_factor_seconds = 0.0;
+  /// Of form_factor_seconds: the shadow-ray casting alone (rays / this = visibility rays/s).
+  double visibility_seconds = 0.0;
   double solve_seconds = 0.0;
   double total_seconds = 0.0;
   double peak_memory_mb = 0.0;

@@ -19,6 +19,7 @@
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
+#include "radiosity/link_transport.hpp"
 #include "radiosity/reconstruct.hpp"
 
 namespace relrad {
@@ -122,18 +123,54 @@ std::vector<double> escape_fractions(const PatchMesh& mesh, const RayEngine& eng
   return out;
 }
 
-/// Area-weighted radiosity of every cluster node, bottom-up (children follow parents).
-void pull(const ClusterTree& tree, const RowMatrix& b, RowMatrix& node_b) {
+/// Per patch: largest reflectance over the bins (the oracle's receiver factor).
+std::vector<double> max_reflectance(const Scene& scene, const BinnedScene& s) {
+  std::vector<double> out(scene.mesh.face_count());
+  for (int i = 0; i < scene.mesh.face_count(); ++i)
+    out[i] = s.rho.row(scene.mesh.material(i)).maxCoeff();
+  return out;
+}
+
+/// Per node: the largest radiosity of a patch inside, summed over bins (W m^-2).
+std::vector<double> node_max_radiosity(const ClusterTree& tree, const RowMatrix& b,
+                                       const Eigen::VectorXf& width) {
+  std::vector<double> out(tree.node_count());
   for (int n = tree.node_count() - 1; n >= 0; --n) {
     const ClusterNode& node = tree.node(n);
-    if (node.leaf()) {
-      node_b.row(n) = b.row(node.patch);
-    } else {
-      const ClusterNode& c0 = tree.node(node.child[0]);
-      const ClusterNode& c1 = tree.node(node.child[1]);
-      const float w0 = static_cast<float>(c0.area / node.area);
-      node_b.row(n) = w0 * node_b.row(node.child[0]) + (1.0f - w0) * node_b.row(node.child[1]);
-      (void)c1;
+    out[n] = node.leaf() ? b.row(node.patch).cast<double>().dot(width.cast<double>())
+                         : std::max(out[node.child[0]], out[node.child[1]]);
+  }
+  return out;
+}
+
+/// Jacobi iterations b = E + rho H(b) from the given b; h holds the last gathered irradiance.
+void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& transport,
+             const SolverOptions& options, RowMatrix& b, RowMatrix& h, SolverReport& report,
+             const std::function<void(double)>& progress) {
+  const PatchMesh& mesh = scene.mesh;
+  const int n = mesh.face_count();
+  RowMatrix next(n, b.cols());
+  std::vector<double> change(n);
+  report.stop_reason = "iteration cap";
+  for (int it = 0; it < options.max_iterations; ++it) {
+    transport.apply(b, h);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
+      for (int i = r.begin(); i != r.end(); ++i) {
+        next.row(i) = binned.emitted.row(i) + binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i));
+        change[i] = mesh.area(i) * (next.row(i) - b.row(i)).cwiseAbs().cast<double>().dot(
+                                       binned.width.cast<double>());
+      }
+    });
+    b.swap(next);
+    double residual = 0.0;
+    for (double c : change) residual += c;  // fixed order: thread-count independent
+    report.iterations += 1;
+    report.residual = residual / binned.emitted_w;
+    progress(std::clamp(std::log(std::max(report.residual, 1e-300)) / std::log(options.tolerance),
+                        0.0, 1.0));
+    if (report.residual <= options.tolerance) {
+      report.stop_reason = "converged";
+      break;
     }
   }
 }
@@ -155,7 +192,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   const int n = mesh.face_count(), bins = scene.grid.bins();
   BinnedScene binned = bin_scene(scene);
   SolverReport report;
-  report.method = "hierarchical radiosity with clustering (patch receivers, cluster sources), "
+  report.method = "two-sided hierarchical radiosity with clustering (BF refinement), "
                   "Jacobi gathering";
   report.tolerance = options.tolerance;
   report.max_iterations = options.max_iterations;
@@ -166,55 +203,39 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   RowMatrix b = binned.emitted, h = RowMatrix::Zero(n, bins);
   std::vector<double> escape(n, 0.0);
   if (n > 0 && binned.emitted_w > 0.0) {
-    const auto t_ff = Clock::now();
+    const auto t_setup = Clock::now();
     const RayEngine engine(mesh);
-    const ClusterTree tree(mesh, binned.emission_w_m2);
+    const std::vector<double> rho_max = max_reflectance(scene, binned);
+    const ClusterTree tree(mesh, binned.emission_w_m2, rho_max);
+    report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
     const double rho = mean_reflectance(scene, binned);
     LinkOptions lo;
-    lo.epsilon = options.refine_epsilon;
     lo.b_reference = binned.emitted_w / mesh.total_area() / (1.0 - rho);
     lo.b_ambient = lo.b_reference * rho;
     lo.shadow_rays = options.shadow_rays;
     lo.seed = options.seed;
-    const LinkSet links = build_links(mesh, tree, engine, lo,
-                                      [&](double f) { progress("form factors", f); });
-    report.links = links.size();
-    report.rays = links.rays;
-    report.form_factor_seconds = seconds_since(t_ff);
-
-    const auto t_solve = Clock::now();
-    RowMatrix node_b(tree.node_count(), bins), next(n, bins);
-    std::vector<double> change(n);
-    report.stop_reason = "iteration cap";
-    for (int it = 0; it < options.max_iterations; ++it) {
-      pull(tree, b, node_b);
-      tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& r) {
-        Eigen::RowVectorXf gathered(bins);
-        for (int i = r.begin(); i != r.end(); ++i) {
-          gathered.setZero();
-          for (long long k = links.offsets[i]; k < links.offsets[i + 1]; ++k)
-            gathered += links.factor[k] * node_b.row(links.source[k]);
-          h.row(i) = gathered;
-          next.row(i) = binned.emitted.row(i) +
-                        binned.rho.row(mesh.material(i)).cwiseProduct(gathered);
-          change[i] = mesh.area(i) *
-                      (next.row(i) - b.row(i)).cwiseAbs().cast<double>().dot(
-                          binned.width.cast<double>());
-        }
-      });
-      b.swap(next);
-      double residual = 0.0;
-      for (double c : change) residual += c;  // fixed order: thread-count independent
-      report.iterations = it + 1;
-      report.residual = residual / binned.emitted_w;
-      progress("solve", std::clamp(std::log(std::max(report.residual, 1e-300)) /
-                                       std::log(options.tolerance), 0.0, 1.0));
-      if (report.residual <= options.tolerance) {
-        report.stop_reason = "converged";
-        break;
-      }
+    // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
+    // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
+    const int passes = options.refine_passes;
+    for (int pass = 0; pass < passes; ++pass) {
+      const auto t_ff = Clock::now();
+      std::vector<double> node_b;
+      if (pass > 0) node_b = node_max_radiosity(tree, b, binned.width);
+      lo.node_radiosity = node_b;
+      lo.epsilon = pass + 1 < passes ? options.refine_epsilon * options.first_pass_factor
+                                     : options.refine_epsilon;
+      LinkSet links = build_links(mesh, tree, engine, lo,
+                                  [&](double f) { progress("form factors", f); });
+      report.links = links.size();
+      report.rays += links.rays;
+      report.visibility_seconds += links.visibility_seconds;
+      report.form_factor_seconds += seconds_since(t_ff);
+      const auto t_solve = Clock::now();
+      LinkTransport transport(tree, links, bins);
+      iterate(scene, binned, transport, options, b, h, report,
+              [&](double f) { progress("solve", f); });
+      report.solve_seconds += seconds_since(t_solve);
     }
-    report.solve_seconds = seconds_since(t_solve);
     if (options.escape_rays > 0) escape = escape_fractions(mesh, engine, options.escape_rays, options.seed);
   } else {
     report.stop_reason = "converged";

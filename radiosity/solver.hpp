@@ -23,6 +23,11 @@ struct SolverOptions {
   /// otherwise the cluster is split, down to single patches. Smaller is more accurate and costs
   /// more links (roughly 1 / refine_epsilon links per patch).
   double refine_epsilon = 0.005;
+  /// Link refinement passes: 1 refines from emission estimates only; 2 first solves with
+  /// refine_epsilon x first_pass_factor, then rebuilds the links from that solution's
+  /// radiosities (BF refinement) and solves again from it.
+  int refine_passes = 2;
+  double first_pass_factor = 4.0;
   /// Shadow rays per link; also the number of stratified point pairs per cluster link.
   int shadow_rays = 4;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene.

@@ -24,6 +24,10 @@ relrad_test_suite(radiosity relrad_radiosity)
 relrad_test_suite(view relrad_view)
 relrad_test_suite(io relrad_io)
 
+if(RELRAD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # Benchmarks print figures; they are built here but run by hand (see README), never as tests.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src IN LISTS bench_sources)

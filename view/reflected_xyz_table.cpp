@@ -6,6 +6,12 @@
 
 namespace relrad {
 
+namespace {
+
+using ConstVector = Eigen::Map<const Eigen::VectorXf>;
+
+}  // namespace
+
 ReflectedXyzTable::ReflectedXyzTable(const ObservedRadiance& observed, double d_min,
                                      double d_max, int rows)
     : m_bins(observed.grid().bins()), m_rows(std::max(rows, 2)), m_d_min(d_min), m_d_max(d_max) {
@@ -21,21 +27,19 @@ ReflectedXyzTable::ReflectedXyzTable(const ObservedRadiance& observed, double d_
   }
   // Self-check at the interval midpoints, where linear interpolation errs most.
   std::vector<float> exact(static_cast<size_t>(m_bins) * 3);
-  double scale = 0.0;
-  for (float w : m_weights) scale = std::max(scale, static_cast<double>(std::fabs(w)));
   for (int r = 0; r + 1 < m_rows; ++r) {
     if (!m_ok[r] || !m_ok[r + 1]) continue;
     double d = std::exp(m_log_min + (r + 0.5) * m_log_step);
     exact_row(observed, d, exact.data());
-    const float* a = &m_weights[static_cast<size_t>(r) * m_bins * 3];
-    const float* b = a + m_bins * 3;
+    const float* a = row(r);
+    const float* b = row(r + 1);
+    double largest = 0.0, worst = 0.0;
     for (int k = 0; k < m_bins * 3; ++k) {
-      double interpolated = 0.5 * (a[k] + b[k]);
-      double ref = exact[k];
-      // Weights far below the largest one matter only in proportion to it.
-      double err = std::fabs(interpolated - ref) / std::max(std::fabs(ref), 1e-6 * scale);
-      m_max_error = std::max(m_max_error, err);
+      const double interpolated = 0.5 * (static_cast<double>(a[k]) + b[k]);
+      largest = std::max(largest, std::fabs(static_cast<double>(exact[k])));
+      worst = std::max(worst, std::fabs(interpolated - exact[k]));
     }
+    if (largest > 0.0) m_max_error = std::max(m_max_error, worst / largest);
   }
 }
 
@@ -46,31 +50,65 @@ void ReflectedXyzTable::exact_row(const ObservedRadiance& observed, double doppl
     unit[i] = 1.0;
     Eigen::Vector3d w = observed.reflected_xyz(unit, doppler);
     unit[i] = 0.0;
-    for (int c = 0; c < 3; ++c) row[3 * i + c] = static_cast<float>(w[c]);
+    for (int c = 0; c < 3; ++c) row[c * m_bins + i] = static_cast<float>(w[c]);
   }
 }
 
-bool ReflectedXyzTable::usable(double doppler) const {
-  if (!(doppler >= m_d_min * (1 - 1e-12) && doppler <= m_d_max * (1 + 1e-12))) return false;
-  double x = (std::log(doppler) - m_log_min) / m_log_step;
-  int r = std::clamp(static_cast<int>(x), 0, m_rows - 2);
-  return m_ok[r] && m_ok[r + 1];
+ReflectedXyzTable::Lookup ReflectedXyzTable::locate(double doppler) const {
+  Lookup at;
+  // 1e-12: rounding of the range ends (products of logs and exps) must not count as outside.
+  if (!(doppler >= m_d_min * (1 - 1e-12) && doppler <= m_d_max * (1 + 1e-12))) return at;
+  const double x = (std::log(doppler) - m_log_min) / m_log_step;
+  at.row = std::clamp(static_cast<int>(x), 0, m_rows - 2);
+  at.t = std::clamp(x - at.row, 0.0, 1.0);
+  at.usable = m_ok[at.row] && m_ok[at.row + 1];
+  return at;
 }
 
-Eigen::Vector3d ReflectedXyzTable::xyz(const float* radiance, double doppler) const {
-  double x = (std::log(doppler) - m_log_min) / m_log_step;
-  int r = std::clamp(static_cast<int>(x), 0, m_rows - 2);
-  float t = static_cast<float>(std::clamp(x - r, 0.0, 1.0));
-  const float* a = &m_weights[static_cast<size_t>(r) * m_bins * 3];
-  const float* b = a + m_bins * 3;
-  float sx = 0, sy = 0, sz = 0;
-  for (int i = 0; i < m_bins; ++i) {
-    float v = radiance[i];
-    sx += v * (a[3 * i] + t * (b[3 * i] - a[3 * i]));
-    sy += v * (a[3 * i + 1] + t * (b[3 * i + 1] - a[3 * i + 1]));
-    sz += v * (a[3 * i + 2] + t * (b[3 * i + 2] - a[3 * i + 2]));
+Eigen::Vector3d ReflectedXyzTable::xyz(const float* radiance, const Lookup& at) const {
+  const ConstVector r(radiance, m_bins);
+  const float* a = row(at.row);
+  const float* b = row(at.row + 1);
+  Eigen::Vector3d out;
+  // Interpolating the two dot products equals the dot product with the interpolated row.
+  for (int c = 0; c < 3; ++c) {
+    const double sa = ConstVector(a + c * m_bins, m_bins).dot(r);
+    const double sb = ConstVector(b + c * m_bins, m_bins).dot(r);
+    out[c] = sa + at.t * (sb - sa);
   }
-  return {sx, sy, sz};
+  return out;
+}
+
+Eigen::Vector3d ReflectedXyzTable::xyz(const float* ra, const float* rb, const float* rc,
+                                       float w0, float u, float v, const Lookup& at) const {
+  constexpr int lanes = 8;
+  const float* a = row(at.row);
+  const float* b = row(at.row + 1);
+  const int n = m_bins;
+  // acc[c][lane] for row a (c = 0..2) and row b (c = 3..5); plain arrays the compiler maps to
+  // vector registers.
+  float acc[6][lanes] = {};
+  auto add = [&](int i, int lane) {
+    const float r = w0 * ra[i] + u * rb[i] + v * rc[i];
+    for (int c = 0; c < 3; ++c) {
+      acc[c][lane] += r * a[c * n + i];
+      acc[3 + c][lane] += r * b[c * n + i];
+    }
+  };
+  int i = 0;
+  for (; i + lanes <= n; i += lanes)
+    for (int lane = 0; lane < lanes; ++lane) add(i + lane, lane);
+  for (int lane = 0; i < n; ++i, ++lane) add(i, lane);
+  Eigen::Vector3d out;
+  for (int c = 0; c < 3; ++c) {
+    double sa = 0.0, sb = 0.0;
+    for (int lane = 0; lane < lanes; ++lane) {
+      sa += acc[c][lane];
+      sb += acc[3 + c][lane];
+    }
+    out[c] = sa + at.t * (sb - sa);
+  }
+  return out;
 }
 
 }  // namespace relrad

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -62,14 +63,25 @@ class Shader {
   void fail_range(double doppler) const;
 
  private:
+  friend RenderedImage render(const SceneView&, const Camera&, const ShadingOptions&,
+                              const std::function<void(double)>&);
   struct Impl;
   std::unique_ptr<Impl> m_impl;
 };
 
-/// Render the camera's picture of the solution. Rows are shaded in parallel (TBB); every pixel
-/// is a pure function of the camera's seed, so the result does not depend on the thread count.
-/// progress (optional) receives the finished fraction.
+/// Render the camera's picture of the solution. The film is cut into 16 x 16 pixel tiles shaded
+/// in parallel (TBB); each tile casts its rays in 16-wide Embree packets of 4 x 4 pixels (times
+/// the samples per pixel). Tiles and packets are fixed by the film alone and every sample is a
+/// pure function of the camera's seed, so the result is bitwise the same for any thread count.
+/// Throws WavelengthRangeError if a visible surface needs scene wavelengths the grid lacks
+/// (unless options.truncate). progress (optional, called from worker threads) receives the
+/// finished fraction.
 RenderedImage render(const SceneView& view, const Camera& camera, const ShadingOptions& options,
                      const std::function<void(double)>& progress = {});
+
+/// For benchmarks: cast the camera's primary rays exactly as render() does (same tiles, packets
+/// and threading, camera sampling included) without shading them. Returns the number of rays
+/// that hit a surface.
+long long cast_camera_rays(const SceneView& view, const Camera& camera);
 
 }  // namespace relrad

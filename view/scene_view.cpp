@@ -23,12 +23,13 @@ SceneView::SceneView(const Solution& solution)
 }
 
 void SceneView::reflected_radiance(int face, float u, float v, float* out) const {
+  using ConstVector = Eigen::Map<const Eigen::VectorXf>;
   auto [a, b, c] = mesh().triangle(face);
   const float w0 = 1.0f - u - v;
-  const float* ra = vertex_radiance(a);
-  const float* rb = vertex_radiance(b);
-  const float* rc = vertex_radiance(c);
-  for (int i = 0; i < bins(); ++i) out[i] = w0 * ra[i] + u * rb[i] + v * rc[i];
+  const int n = bins();
+  Eigen::Map<Eigen::VectorXf>(out, n) = w0 * ConstVector(vertex_radiance(a), n) +
+                                        u * ConstVector(vertex_radiance(b), n) +
+                                        v * ConstVector(vertex_radiance(c), n);
 }
 
 float SceneView::reflected_total(int face, float u, float v) const {

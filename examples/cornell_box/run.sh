@@ -22,9 +22,15 @@ done
 "$relrad" view "$out/cornell_box.vtp" "${camera[@]}" -o "$out/rest.png" -o "$out/rest.exr"
 # Flying in along +z: the blackbody lamp is defined at every wavelength the Doppler shift brings
 # into view. PNG exposure is taken from the same view at rest, so the brightening shows.
+# A second PNG per speed takes its exposure from the moving view itself, to show its colours.
 for beta in 0.5 0.9; do
   "$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" --beta 0,0,$beta \
     -o "$out/blackbody_beta$beta.png" -o "$out/blackbody_beta$beta.exr"
+  "$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" --beta 0,0,$beta \
+    --auto-exposure self -o "$out/blackbody_beta${beta}_own_exposure.png"
 done
+# Per-patch observer fields for ParaView, at 0.9c.
+"$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" --beta 0,0,0.9 --size 64x64 \
+  --spp 1 -o "$out/fields_beta0.9.exr" --fields "$out/fields_beta0.9.vtp"
 "$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" -o "$out/blackbody_rest.png"
 echo "relrad: Cornell box results in $out"

@@ -2,7 +2,6 @@
 // foreign files, and atomic writing.
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -104,8 +103,24 @@ Solution make_solution(unsigned seed = 7) {
     for (int b = 0; b < bins; ++b) s.vertex_reflected(v, b) = value(random);
 
   SolverReport& r = s.report;
-  r = {"hierarchical radiosity with clustering", 17, 3.25e-4, 1e-3, 100, "converged", 123456,
-       9876543210LL, 0.5, 0.25, 0.875, 42.5, 2, 0xFEDCBA9876543210ull, 12.5, 12.25, 0.125};
+  r.method = "hierarchical radiosity with clustering";
+  r.iterations = 17;
+  r.residual = 3.25e-4;
+  r.tolerance = 1e-3;
+  r.max_iterations = 100;
+  r.stop_reason = "converged";
+  r.links = 123456;
+  r.rays = 9876543210LL;
+  r.form_factor_seconds = 0.5;
+  r.visibility_seconds = 0.375;
+  r.solve_seconds = 0.25;
+  r.total_seconds = 0.875;
+  r.peak_memory_mb = 42.5;
+  r.threads = 2;
+  r.seed = 0xFEDCBA9876543210ull;  // more bits than a double holds
+  r.emitted_w = 12.5;
+  r.absorbed_w = 12.25;
+  r.escaped_w = 0.125;
   return s;
 }
 
@@ -179,6 +194,7 @@ TEST(SolutionFile, RoundTripIsExact) {
   EXPECT_EQ(p.threads, q.threads);
   EXPECT_EQ(p.seed, q.seed);  // 64 bits: more than a double holds
   EXPECT_EQ(p.form_factor_seconds, q.form_factor_seconds);
+  EXPECT_EQ(p.visibility_seconds, q.visibility_seconds);
   EXPECT_EQ(p.solve_seconds, q.solve_seconds);
   EXPECT_EQ(p.total_seconds, q.total_seconds);
   EXPECT_EQ(p.peak_memory_mb, q.peak_memory_mb);
@@ -587,6 +603,12 @@ TEST(AtomicFile, SuccessfulWriteReplacesTheExistingFile) {
   write_solution(file, second);
   EXPECT_TRUE(same_floats(read_solution(file).reflected, second.reflected));
   EXPECT_EQ(folder_entries(dir), std::vector<std::string>{"s.vtp"});
+  // A bare file name is written in the current folder.
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  EXPECT_NO_THROW(write_solution("bare.vtp", second));
+  fs::current_path(cwd);
+  EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"bare.vtp", "s.vtp"}));
   // The temporary sits beside the destination, hidden, with the destination's extension.
   const fs::path t = temporary_path_for(file);
   EXPECT_EQ(t.parent_path(), dir);
@@ -610,30 +632,6 @@ TEST(AtomicFile, OutputMayNotBeAnInput) {
   EXPECT_NO_THROW(check_output_path(dir / "solution.vtp", inputs));
   EXPECT_NO_THROW(check_output_path(dir / "sub" / "scene.json", inputs));
 }
+
 }  // namespace
 }  // namespace relrad
-namespace relrad {
-TEST(TmpBench, Large) {
-  Solution s;
-  s.scene.materials = {Material{"w", Spectrum::srgb(0.5, 0.4, 0.3, Extension::Clamp), std::nullopt},
-                       Material{"l", Spectrum::uniform(0), Spectrum::blackbody(3000)}};
-  MeshingReport rep;
-  s.scene.mesh = build_patch_mesh({{"s", make_sphere({0, 0, 0}, 1.0, 0.0125, true), 0, 0}}, rep);
-  s.scene.grid = WavelengthGrid::for_max_beta(0.9, 64);
-  const int F = s.scene.mesh.face_count();
-  std::mt19937 g(1);
-  std::uniform_real_distribution<float> u(0, 1);
-  s.reflected = Eigen::MatrixXf(F, 64);
-  for (int i = 0; i < s.reflected.size(); ++i) s.reflected.data()[i] = u(g);
-  s.emitted = Eigen::MatrixXf::Zero(F, 64);
-  s.vertex_reflected = Eigen::MatrixXf::Constant(s.scene.mesh.vertex_count(), 64, 0.5f);
-  auto t0 = std::chrono::steady_clock::now();
-  write_solution("/tmp/big.vtp", s);
-  auto t1 = std::chrono::steady_clock::now();
-  Solution r = read_solution("/tmp/big.vtp");
-  auto t2 = std::chrono::steady_clock::now();
-  std::printf("faces %d write %.2f s read %.2f s size %.1f MB\n", F,
-              std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
-              fs::file_size("/tmp/big.vtp") / 1e6);
-}
-}

@@ -30,6 +30,20 @@ double simpson_log(const Spectrum& s, double lo, double hi, int n = 20000) {
   return sum * h / 3.0;
 }
 
+TEST(Planck, TabulatedValues) {
+  // Reference values of 2 h c^2 / lambda^5 / (exp(h c / (lambda k T)) - 1) in W m^-2 sr^-1 nm^-1,
+  // evaluated with 30-digit decimal arithmetic from the exact SI constants (h, c, k_B of the
+  // 2019 SI), independently of this code. 1e-10: the double-precision evaluation of the exp.
+  struct Row { double kelvin, nm, radiance; };
+  const Row rows[] = {{300.0, 10000.0, 9.924033330071e-03},  // room temperature, thermal IR
+                      {2856.0, 560.0, 2.680081428385e+02},   // CIE illuminant A temperature
+                      {5762.0, 500.0, 2.601095750519e+04},   // the seed paper's sun
+                      {6504.0, 450.0, 4.765674675516e+04},   // near D65's correlated temperature
+                      {10000.0, 300.0, 4.083964333362e+05}};
+  for (const Row& r : rows)
+    EXPECT_NEAR(planck_radiance(r.nm, r.kelvin) / r.radiance, 1.0, 1e-10) << r.kelvin << " K";
+}
+
 TEST(Planck, StefanBoltzmannTotal) {
   for (double t : {300.0, 3000.0, 5762.0, 10000.0}) {
     // pi L = sigma T^4. [1 nm, 1e9 nm] misses < 1e-15 of the total at these temperatures.

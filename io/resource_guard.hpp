@@ -1,0 +1,50 @@
+// Memory estimates made before large allocations, so that a run too big for the machine is
+// refused with the setting to change instead of being killed by the kernel hours later.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace relrad {
+
+/// A run would need more memory than this process may use. The CLI prints it, exit code 1.
+class ResourceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One large structure: what it is, its estimated size (bytes) and the setting that scales it
+/// ("meshing.patch_count", "wavelengths.bins", "--size", ...).
+struct MemoryItem {
+  std::string what;
+  double bytes = 0.0;
+  std::string setting;
+};
+
+/// Bytes this process may still allocate: the least of MemAvailable (/proc/meminfo), the cgroup
+/// (v2 or v1) limit minus its usage, and RELRAD_MEMORY_LIMIT_MB (environment; a farm job's cap,
+/// also used by the tests). nullopt when none is known.
+std::optional<double> available_memory_bytes();
+
+/// Throws ResourceError when the items together exceed the available memory (with 10% kept for
+/// everything not estimated). The message names the task, every item with its size, what is
+/// available and the settings to lower. Does nothing when the available memory is unknown.
+void check_memory(const std::string& task, const std::vector<MemoryItem>& items);
+
+/// The arrays of a radiosity solve and its solution file: per patch and bin, float (4 bytes)
+/// emitted, reflected, gathered and previous radiosity plus reflectance, per vertex and bin the
+/// reconstruction, and the links (about 1 / refine_epsilon per patch, 40 bytes each).
+std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins,
+                                     double refine_epsilon);
+
+/// A rendered image of width x height pixels (floats: XYZ, total, one per spectral channel),
+/// and its file buffer (R, G, B, X, Y, Z, L and the spectral channels).
+std::vector<MemoryItem> image_memory(double width, double height, double spectral_channels);
+
+/// "1.5 GB", "320 MB", "12 kB".
+std::string format_bytes(double bytes);
+
+}  // namespace relrad

@@ -1,0 +1,109 @@
+#include "radiosity/link_oracle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "radiosity/cluster_tree.hpp"
+#include "radiosity/hierarchy.hpp"
+
+namespace relrad {
+
+namespace {
+
+constexpr double half_pi = 0.5 * std::numbers::pi;
+
+// Largest and smallest n . p over the box, m.
+double support_max(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& n) {
+  return n.dot(box.center()) + n.cwiseAbs().dot(0.5 * box.sizes());
+}
+double support_min(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& n) {
+  return n.dot(box.center()) - n.cwiseAbs().dot(0.5 * box.sizes());
+}
+
+// Half-angle (rad) of the cone holding every direction from a point of x to a point of y.
+double spread(const ClusterNode& x, const ClusterNode& y, double d) {
+  const double r = x.radius + y.radius;
+  return d > r ? std::asin(r / d) : half_pi;
+}
+
+// Largest cosine between a normal of x and a direction from x to y.
+double cos_bound(const ClusterNode& x, const ClusterNode& y, const Eigen::Vector3d& u, double d) {
+  const double phi = std::acos(std::clamp(x.axis.dot(u), -1.0, 1.0));
+  return std::cos(std::clamp(phi - x.cone - spread(x, y, d), 0.0, half_pi));
+}
+
+}  // namespace
+
+Facing facing(const ClusterNode& x, const ClusterNode& y) {
+  if (x.flat) {
+    // Relative tolerance: points of y on x's own plane (a shared edge) count as in front.
+    const double tol = 1e-9 * (x.radius + y.radius);
+    const double lo = support_min(y.box, x.axis) - support_max(x.box, x.axis);
+    const double hi = support_max(y.box, x.axis) - support_min(x.box, x.axis);
+    if (lo >= -tol) return hi > tol ? Facing::front : Facing::back;
+    return hi <= tol ? Facing::back : Facing::mixed;
+  }
+  const Eigen::Vector3d to = y.center - x.center;
+  const double d = to.norm();
+  if (d <= x.radius + y.radius) return Facing::mixed;
+  const double phi = std::acos(std::clamp(x.axis.dot(to / d), -1.0, 1.0));
+  const double beta = spread(x, y, d);
+  if (phi + x.cone + beta < half_pi) return Facing::front;
+  if (phi - x.cone - beta > half_pi) return Facing::back;
+  return Facing::mixed;
+}
+
+LinkOracle::LinkOracle(const ClusterTree& tree, const LinkOptions& options)
+    : m_tree(tree), m_opt(options) {}
+
+double LinkOracle::estimate(int n) const {
+  if (!m_opt.node_radiosity.empty()) return m_opt.node_radiosity[n];
+  return m_tree.node(n).max_emission + m_opt.b_ambient;
+}
+
+double LinkOracle::form_factor_bound(const ClusterNode& x, const ClusterNode& y) {
+  const Eigen::Vector3d to = y.center - x.center;
+  const double d = to.norm();
+  const double gap = d - x.radius - y.radius;
+  if (gap <= 0.0) return 1.0;
+  const Eigen::Vector3d u = to / d;
+  // Projected area of y toward x: at most its area times the cosine bound, and at most the
+  // cross-section of its bounding sphere (m^2).
+  const double projected =
+      std::min(y.area * cos_bound(y, x, -u, d), std::numbers::pi * y.radius * y.radius);
+  return std::min(1.0, cos_bound(x, y, u, d) * projected / (std::numbers::pi * gap * gap));
+}
+
+PairAction LinkOracle::split_larger(const ClusterNode& a, const ClusterNode& b) const {
+  if (b.leaf()) return PairAction::split_a;
+  if (a.leaf()) return PairAction::split_b;
+  return a.radius >= b.radius ? PairAction::split_a : PairAction::split_b;
+}
+
+PairAction LinkOracle::classify(int ia, int ib) const {
+  const ClusterNode& a = m_tree.node(ia);
+  if (ia == ib) return a.flat ? PairAction::drop : PairAction::split_self;
+  const ClusterNode& b = m_tree.node(ib);
+  const Facing fa = facing(a, b), fb = facing(b, a);
+  if (fa == Facing::back || fb == Facing::back) return PairAction::drop;
+  // A non-flat node radiates and receives through its vector area: every patch must face.
+  const bool must_a = !a.flat && fa == Facing::mixed, must_b = !b.flat && fb == Facing::mixed;
+  if (must_a && must_b) return a.radius >= b.radius ? PairAction::split_a : PairAction::split_b;
+  if (must_a) return PairAction::split_a;
+  if (must_b) return PairAction::split_b;
+  if (a.leaf() && b.leaf()) return PairAction::link;
+  const double limit = m_opt.epsilon * m_opt.b_reference;
+  const double d = (a.center - b.center).norm();
+  const double gap = d - a.radius - b.radius;
+  // Error of a link ~ its transport times the relative variation of the kernel over the two
+  // nodes, about 2 (r_a + r_b) / d for the 1 / d^2 falloff (Holzschuch-Sillion style).
+  const double variation =
+      m_opt.variation_weighted ? std::min(1.0, 2.0 * (a.radius + b.radius) / d) : 1.0;
+  const double err_a = form_factor_bound(a, b) * estimate(ib) * a.max_reflectance * variation;
+  const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation;
+  if (gap > 0.0 && std::max(err_a, err_b) <= limit) return PairAction::link;
+  return split_larger(a, b);
+}
+
+}  // namespace relrad

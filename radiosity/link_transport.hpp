@@ -1,0 +1,45 @@
+// One gathering sweep over the hierarchical links: pull radiosity up the cluster tree, gather
+// irradiance over the links, push it down to the patches.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace relrad {
+
+class ClusterTree;
+struct LinkSet;
+
+/// Applies the link operator H = F B on all bins at once. Flat nodes (one orientation) carry
+/// area-averaged radiosity and uniform irradiance. Non-flat nodes carry vectors: the source
+/// side W = sum_k B_k A_k n_k radiates W . u / (V . u) toward direction u (V the vector area),
+/// the receiver side an irradiance vector I so that patch k receives n_k . I: the push follows
+/// each link's direction and conserves the power the link delivers.
+class LinkTransport {
+ public:
+  using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  /// tree and links must outlive this object.
+  LinkTransport(const ClusterTree& tree, const LinkSet& links, int bins);
+
+  /// b: patches x bins radiosity (W m^-2 nm^-1); h: patches x bins irradiance out (same unit).
+  /// Deterministic for any thread count.
+  void apply(const RowMatrix& b, RowMatrix& h);
+
+ private:
+  void pull(const RowMatrix& b);
+  void gather();
+  void push(RowMatrix& h);
+  // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
+  float* vec(std::vector<float>& v, int n, int c) { return &v[(3 * m_vec[n] + c) * m_bins]; }
+
+  const ClusterTree& m_tree;
+  const LinkSet& m_links;
+  int m_bins;
+  std::vector<int> m_vec;        // per node: index into the vector blocks, -1 when flat
+  RowMatrix m_node_b, m_node_h;  // nodes x bins: area-averaged radiosity, uniform irradiance
+  std::vector<float> m_w, m_i;   // 3 x bins per non-flat node: W (W nm^-1), I (W m^-2 nm^-1)
+};
+
+}  // namespace relrad

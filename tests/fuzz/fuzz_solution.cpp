@@ -1,0 +1,28 @@
+// libFuzzer target: solution file bytes -> read_solution (through a temporary .vtp file, the
+// reader takes a path). Any input must give a Solution or an InputError; anything else is a bug.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "io/diagnostics.hpp"
+#include "io/solution_file.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("relrad-fuzz-solution-" + std::to_string(::getpid()) + ".vtp");
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    relrad::read_solution(file);
+  } catch (const relrad::InputError&) {
+    // The expected outcome for bad input.
+  }
+  std::filesystem::remove(file);
+  return 0;
+}

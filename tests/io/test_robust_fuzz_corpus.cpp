@@ -1,0 +1,87 @@
+// Replays every input of the fuzz corpora (tests/fuzz/corpus/<target>/) through the functions
+// the fuzz targets call, in the normal test suite: each input that once crashed or hung a reader
+// (files named regression-*) stays a regression test, and every seed must be handled (a result
+// or an InputError, never a crash or another exception).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
+#include "io/mesh_reader.hpp"
+#include "io/scene_reader.hpp"
+#include "io/solution_file.hpp"
+#include "test_robust_support.hpp"
+
+namespace relrad {
+namespace {
+
+using namespace robust;
+
+const fs::path corpus = fs::path(RELRAD_SOURCE_DIR) / "tests/fuzz/corpus";
+
+std::vector<fs::path> inputs(const std::string& target) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(corpus / target))
+    if (entry.is_regular_file()) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(FuzzCorpus, SceneInputsGiveASceneOrAnInputError) {
+  for (const fs::path& file : inputs("scene")) {
+    SCOPED_TRACE(file.string());
+    Diagnostics diagnostics;
+    try {
+      load_scene_text(read_bytes(file), "fuzz.json", fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/bad",
+                      diagnostics);
+    } catch (const InputError&) {
+      EXPECT_TRUE(diagnostics.has_errors());
+    }
+  }
+}
+
+// As fuzz_mesh: the first byte picks the format, the rest is the file.
+TEST(FuzzCorpus, MeshInputsGivePartsOrDiagnostics) {
+  const TempFolder folder("fuzz-mesh");
+  const auto& formats = supported_mesh_extensions();
+  for (const fs::path& file : inputs("mesh")) {
+    SCOPED_TRACE(file.string());
+    const std::string bytes = read_bytes(file);
+    ASSERT_FALSE(bytes.empty());
+    const std::string ext = formats[static_cast<unsigned char>(bytes[0]) % formats.size()];
+    const fs::path mesh = folder.path / ("input" + ext);
+    write_bytes(mesh, bytes.substr(1));
+    Diagnostics diagnostics;
+    const auto parts = read_mesh_file(mesh, "input" + ext, diagnostics);
+    EXPECT_TRUE(!parts.empty() || diagnostics.has_errors());
+    if (file.filename().string().starts_with("regression-")) {
+      EXPECT_TRUE(diagnostics.has_errors());
+    }
+  }
+}
+
+TEST(FuzzCorpus, SolutionInputsGiveASolutionOrAnInputError) {
+  for (const fs::path& file : inputs("solution")) {
+    SCOPED_TRACE(file.string());
+    try {
+      read_solution(file);
+      EXPECT_FALSE(file.filename().string().starts_with("regression-"));
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  }
+}
+
+// fuzz_solution: a <DataArray type="Float65"> made VTK 9.1 dereference a null array.
+TEST(FuzzCorpus, UnknownArrayTypeIsCorruptionNotACrash) {
+  try {
+    read_solution(corpus / "solution/regression-unknown-array-type.vtp");
+    FAIL() << "read without error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown type \"Float65\""), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace relrad

@@ -1,0 +1,159 @@
+// `relrad view` and `relrad probe` as a user runs them: images read back with exrheader and
+// oiiotool, probe JSON, exit codes for bad observers and missing files.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace relrad {
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+CliRun run_command(const std::string& command_line) {
+  FILE* pipe = popen((command_line + " 2>&1").c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+CliRun relrad(const std::string& arguments) {
+  return run_command(std::string(RELRAD_BINARY) + " " + arguments);
+}
+
+/// A closed glowing sphere (uniform emission 1 W m^-2 sr^-1 nm^-1, reflectance 0.5), small
+/// enough to solve in a moment, on a grid for observers up to 0.9c; solved once per suite.
+class ViewCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir = std::filesystem::temp_directory_path() / ("relrad_view_cli_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "scene.json") << R"({
+      "format_version": 1,
+      "wavelengths": {"max_beta": 0.9, "bins": 16},
+      "meshing": {"patch_count": 300},
+      "materials": {
+        "glow": {"reflectance": 0.5, "emission": {"type": "uniform", "value": 1.0}}
+      },
+      "shapes": [
+        {"type": "sphere", "name": "enclosure", "center": [0, 0, 0], "radius": 1.0,
+         "inward": true, "material": "glow"}
+      ]
+    })";
+    solved = relrad("solve " + (dir / "scene.json").string() + " -o " + solution() + " -q");
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir); }
+  void SetUp() override { ASSERT_EQ(solved.exit_code, 0) << solved.output; }
+
+  static std::string solution() { return (dir / "solution.vtp").string(); }
+  static std::string file(const char* name) { return (dir / name).string(); }
+
+  static inline std::filesystem::path dir;
+  static inline CliRun solved;
+};
+
+const char* observer = " --position 0.1,0,0 --beta 0.5,0.2,0 --forward 1,0,0 --up 0,1,0 --size 32x24 ";
+
+TEST_F(ViewCli, ExrHasChannelsAndMetadata) {
+  const CliRun view = relrad("view " + solution() + observer +
+                             "--wavelengths 450,550.5 -q -o " + file("x.exr"));
+  ASSERT_EQ(view.exit_code, 0) << view.output;
+  const CliRun header = run_command("exrheader " + file("x.exr"));
+  ASSERT_EQ(header.exit_code, 0) << header.output;
+  for (const char* channel : {"R", "G", "B", "X", "Y", "Z", "L", "spectral.450nm", "spectral.550.5nm"})
+    EXPECT_NE(header.output.find(std::string("  ") + channel + ", 32-bit floating-point"),
+              std::string::npos) << channel << "\n" << header.output;
+  EXPECT_NE(header.output.find("dataWindow (type box2i): (0 0) - (31 23)"), std::string::npos)
+      << header.output;
+  const CliRun info = run_command("oiiotool --info -v " + file("x.exr"));
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("32 x   24, 9 channel, float openexr"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("channel list: R, G, B, X, Y, Z, L, spectral.450nm, spectral.550.5nm"),
+            std::string::npos) << info.output;
+  for (const char* attribute : {"relrad:observer:beta: \"0.5,0.20000000000000001,0\"",
+                                "relrad:observer:position_m: \"0.10000000000000001,0,0\"",
+                                "relrad:mode: \"full\"", "relrad:units:XYZ", "cd m^-2",
+                                "relrad:units:L", "W m^-2 sr^-1", "relrad:units:spectral",
+                                "W m^-2 sr^-1 nm^-1", "relrad:solution"})
+    EXPECT_NE(info.output.find(attribute), std::string::npos) << attribute << "\n" << info.output;
+}
+
+TEST_F(ViewCli, ModeIsRecordedAndPngIsEightBitSrgb) {
+  const CliRun view = relrad("view " + solution() + observer + "--mode chang1996 -q -o " +
+                             file("x.png") + " -o " + file("y.exr"));
+  ASSERT_EQ(view.exit_code, 0) << view.output;
+  const CliRun png = run_command("oiiotool --info -v " + file("x.png"));
+  ASSERT_EQ(png.exit_code, 0) << png.output;
+  EXPECT_NE(png.output.find("32 x   24, 3 channel, uint8 png"), std::string::npos) << png.output;
+  EXPECT_NE(png.output.find("relrad:mode: \"chang1996\""), std::string::npos) << png.output;
+  EXPECT_NE(png.output.find("oiio:ColorSpace: \"sRGB\""), std::string::npos) << png.output;
+  EXPECT_NE(png.output.find("relrad:exposure"), std::string::npos) << png.output;
+  const CliRun exr = run_command("oiiotool --info -v " + file("y.exr"));
+  EXPECT_NE(exr.output.find("relrad:mode: \"chang1996\""), std::string::npos) << exr.output;
+}
+
+TEST_F(ViewCli, ProbePrintsJsonWithDopplerFactor) {
+  const Eigen::Vector3d beta(0.3, -0.4, 0.2), direction(1.0, -1.0, 0.5);
+  const CliRun probe = relrad("probe " + solution() +
+                              " --position 0,0.2,0 --beta 0.3,-0.4,0.2 --direction 1,-1,0.5");
+  ASSERT_EQ(probe.exit_code, 0) << probe.output;
+  const nlohmann::json j = nlohmann::json::parse(probe.output);
+  // D = gamma (1 - beta . d') with d' the unit viewing direction in the observer frame (Eq. 6).
+  const double gamma = 1.0 / std::sqrt(1.0 - beta.squaredNorm());
+  const double d = gamma * (1.0 - beta.dot(direction.normalized()));
+  EXPECT_NEAR(j.at("doppler").get<double>(), d, 1e-12);
+  EXPECT_NEAR(j.at("gamma").get<double>(), gamma, 1e-12);
+  ASSERT_GT(std::abs(d - gamma), 0.1);  // the direction is not one where D happens to be gamma
+  ASSERT_TRUE(j.at("hit").is_object());
+  EXPECT_TRUE(j.at("hit").at("front_side").get<bool>());
+  const auto& spectral = j.at("spectral_radiance");
+  ASSERT_EQ(spectral.size(), 3u);  // the default 450, 550, 650 nm
+  for (const auto& s : spectral) EXPECT_GT(s.at("radiance").get<double>(), 0.0);
+  EXPECT_EQ(j.at("luminance_cd_m2").get<double>(), j.at("xyz").at(1).get<double>());
+  EXPECT_EQ(j.at("direction_scene").size(), 3u);
+}
+
+TEST_F(ViewCli, BadObserverIsAUsageError) {
+  const std::string out = " -q -o " + file("bad.exr");
+  struct Case {
+    const char* options;
+    const char* says;
+  };
+  for (const Case& c : {Case{"--beta 1,0,0", "|beta| must be < 1"},
+                        Case{"--beta 0.6,0.8,0.01", "|beta| must be < 1"},
+                        Case{"--fov 0", "(0, 180)"}, Case{"--fov 180", "(0, 180)"},
+                        Case{"--size 0x10", "1..32768"}, Case{"--size 10", "WIDTHxHEIGHT"}}) {
+    const CliRun r = relrad("view " + solution() + " --position 0,0,0 " + c.options + out);
+    EXPECT_EQ(r.exit_code, 2) << c.options << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.options << "\n" << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(file("bad.exr")));
+  const CliRun probe = relrad("probe " + solution() + " --position 0,0,0 --beta 0,0,1 --direction 1,0,0");
+  EXPECT_EQ(probe.exit_code, 2) << probe.output;
+}
+
+TEST_F(ViewCli, MissingSolutionIsAnInputError) {
+  const std::string missing = file("no_such_solution.vtp");
+  const CliRun view = relrad("view " + missing + " -q -o " + file("m.exr"));
+  EXPECT_EQ(view.exit_code, 1) << view.output;
+  EXPECT_NE(view.output.find("no_such_solution.vtp"), std::string::npos) << view.output;
+  const CliRun probe = relrad("probe " + missing + " --direction 1,0,0");
+  EXPECT_EQ(probe.exit_code, 1) << probe.output;
+}
+
+}  // namespace
+}  // namespace relrad

@@ -1,0 +1,57 @@
+// The apparent geometry (Weiskopf et al.'s polygon rendering): the patch mesh with every vertex
+// moved to where a moving observer sees it, subdivided so that straight edges curve as seen.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "view/camera.hpp"
+#include "view/renderer.hpp"
+#include "view/scene_view.hpp"
+
+namespace relrad {
+
+/// Subdivision controls. Each patch is split 1-to-4 uniformly, level L giving 2^L segments
+/// per edge, with L the smallest level at which every segment of its edges subtends at most
+/// max_edge_angle_deg as seen by the observer (estimated as the edge's angle / 2^L), capped at
+/// max_level; if the mesh would exceed max_triangles, max_level is lowered until it fits.
+struct ApparentMeshOptions {
+  double max_edge_angle_deg = 0.5;
+  int max_level = 6;
+  long long max_triangles = 4'000'000;
+};
+
+/// The mesh in the observer's coordinates, m. Positions are relative to the observer at the
+/// observation event. With a camera, axes are the camera's: x = right, y = up, z = -forward
+/// (the OpenGL / ParaView convention: a camera at the origin looking down -z with up +y shows
+/// the picture); without one, the axes of the pure boost from S.
+/// Vertices on shared edges of patches of the same material are shared; where neighbouring
+/// patches are split to different levels the finer one has T-junctions there (gaps of order
+/// r (angle)^2 / 8, below a thousandth of a pixel at the default angle).
+struct ApparentMesh {
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<std::array<int, 3>> triangles;
+  /// Per vertex: the patch it was made from (the first, if shared), the scene-frame point (m),
+  /// Doppler factor, observed XYZ (Y in cd m^-2) and absolute linear sRGB brought into gamut.
+  std::vector<int> vertex_patch;
+  std::vector<Eigen::Vector3d> scene_position_m;
+  std::vector<double> doppler;
+  std::vector<Eigen::Vector3d> xyz, linear_srgb;
+  /// Per triangle: its patch and subdivision level.
+  std::vector<int> triangle_patch, triangle_level;
+  /// Whether positions are in the camera basis (see above) or the boost axes.
+  bool camera_axes = false;
+};
+
+/// Build the apparent mesh for an observer at frame.origin() with velocity frame.beta().
+/// shader: built for a speed >= |beta|; it gives each vertex the observed colour of the
+/// reflected radiance reconstructed at it (the solution's vertex values interpolated
+/// barycentrically in its patch) plus the patch's emission, with D of the direction from
+/// which the observer sees it. camera: if given, its basis rotates the result (above).
+ApparentMesh build_apparent_mesh(const SceneView& view, const Shader& shader,
+                                 const ObserverFrame& frame, const Camera* camera,
+                                 const ApparentMeshOptions& options = {});
+
+}  // namespace relrad
