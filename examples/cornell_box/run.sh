@@ -11,7 +11,8 @@ mkdir -p "$out"
 
 # The official camera: (278, 273, -800) mm looking along +z; 35 mm lens on 25 mm film gives a
 # vertical field of view of 2 atan(12.5 / 35) = 39.3 degrees.
-camera=(--position 0.278,0.273,-0.8 --forward 0,0,1 --up 0,1,0 --fov 39.3 --size 512x512 --spp 4)
+pose=(--position 0.278,0.273,-0.8 --forward 0,0,1 --up 0,1,0 --fov 39.3)
+camera=("${pose[@]}" --size 512x512 --spp 4)
 
 for scene in cornell_box cornell_box_blackbody; do
   "$relrad" check "$here/$scene.json" > "$out/$scene.check.txt"
@@ -30,7 +31,7 @@ for beta in 0.5 0.9; do
     --auto-exposure self -o "$out/blackbody_beta${beta}_own_exposure.png"
 done
 # Per-patch observer fields for ParaView, at 0.9c.
-"$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" --beta 0,0,0.9 --size 64x64 \
-  --spp 1 -o "$out/fields_beta0.9.exr" --fields "$out/fields_beta0.9.vtp"
+"$relrad" view "$out/cornell_box_blackbody.vtp" "${pose[@]}" --beta 0,0,0.9 --size 64x64 \
+  -o "$out/fields_beta0.9.exr" --fields "$out/fields_beta0.9.vtp"
 "$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" -o "$out/blackbody_rest.png"
 echo "relrad: Cornell box results in $out"
