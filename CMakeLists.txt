@@ -30,7 +30,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED CONFIG)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOCore IOXML)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED CONFIG)
@@ -55,7 +55,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CIE_CSV})
 
 function(relrad_library name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
-  add_library(relrad_${name} STATIC ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/io/main/empty.cpp)
+  add_library(relrad_${name} STATIC ${sources})
   target_include_directories(relrad_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_definitions(relrad_${name} PUBLIC RELRAD_VERSION="${RELRAD_VERSION}")
@@ -71,7 +71,8 @@ relrad_library(view)
 target_link_libraries(relrad_view PUBLIC relrad_radiosity)
 relrad_library(io)
 target_link_libraries(relrad_io PUBLIC relrad_view nlohmann_json::nlohmann_json CLI11::CLI11
-                                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML PkgConfig::OIIO)
+                                       VTK::CommonCore VTK::CommonDataModel VTK::IOCore VTK::IOXML
+                                       PkgConfig::OIIO)
 
 add_executable(relrad io/main/relrad_main.cpp)
 target_link_libraries(relrad PRIVATE relrad_io)

@@ -23,6 +23,7 @@
 #include "io/observer_options.hpp"
 #include "io/path_file.hpp"
 #include "io/progress.hpp"
+#include "io/scene_reader.hpp"
 #include "io/solution_file.hpp"
 
 extern char** environ;
@@ -70,6 +71,56 @@ bool complete(const fs::path& dir, const FrameFiles& f) {
   for (const auto& name : f.outputs)
     if (!fs::exists(dir / name)) return false;
   return true;
+}
+
+/// The whole file; a file that cannot be read is a bad input (exit 1), named.
+std::string file_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (!in.good() && !in.eof()) {
+    Diagnostics d;
+    d.error(file.string(), "", fs::exists(file) ? "cannot read the file" : "the file does not exist");
+    throw InputError(d);
+  }
+  return bytes;
+}
+
+/// A hash of everything that decides the contents of a frame's files: the bytes of the solution
+/// and path files and every option that changes them. Not --frames, --threads, --quiet, --mp4,
+/// nor which files are written (--exr, --fields, --apparent-mesh: a frame lacking one is
+/// incomplete and rendered again). Each sidecar records it, so a rerun skips only frames made
+/// the same way.
+std::string settings_fingerprint(const FlyArgs& a) {
+  const ObserverArgs& o = a.observer;
+  const ShadingArgs& sh = a.shading;
+  nlohmann::json s;
+  s["inputs"] = {fnv1a_hex(file_bytes(a.solution)), fnv1a_hex(file_bytes(a.path))};
+  s["observer"] = {o.fov_deg, o.size, o.spp, o.seed};
+  s["shading"] = {sh.mode, sh.truncate, sh.sky, sh.sky_value, sh.wavelengths};
+  s["display"] = {a.display.quantity, a.display.tone, a.display.exposure.value_or(0.0)};
+  s["apparent_angle_deg"] = a.apparent_angle_deg;
+  s["version"] = RELRAD_VERSION;
+  return fnv1a_hex(s.dump());
+}
+
+/// Complete frames among `frames` whose sidecar records other settings: they cannot be kept (a
+/// rerun would mix two sequences) nor silently replaced (they may be another job's), so the
+/// run stops and names them.
+void check_settings(const fs::path& dir, const std::vector<int>& frames, const FlyArgs& a,
+                    const std::string& fingerprint) {
+  Diagnostics found;
+  for (int k : frames) {
+    const fs::path sidecar = dir / frame_files(a, k).sidecar;
+    const nlohmann::json side = nlohmann::json::parse(file_bytes(sidecar), nullptr, false);
+    if (side.is_object() && side.value("settings", std::string()) == fingerprint) continue;
+    if (found.error_count() < 5)
+      found.error(sidecar.string(), "",
+                  "frame was rendered from another solution, path or options; render into a new "
+                  "output folder, or delete the old frames");
+    else if (found.error_count() == 5)
+      found.error(dir.string(), "", "... and more frames like these");
+  }
+  if (found.has_errors()) throw InputError(found);
 }
 
 /// Removes what a killed run left of the frames about to be rendered: their temporaries
@@ -133,6 +184,7 @@ struct Sequence {
   ShadingOptions shading;
   ToneSettings tone;
   ImageMetadata metadata;
+  std::string fingerprint;  // settings_fingerprint, recorded in every sidecar
 
   void render_frame(int k) const {
     const fs::path& dir = args.out_dir;
@@ -152,6 +204,7 @@ struct Sequence {
     side["forward"] = vec(camera.forward());
     side["up"] = vec(camera.up());
     side["files"] = files.outputs;
+    side["settings"] = fingerprint;
     const RenderedImage image = render(view, camera, shading);
     for (const auto& name : files.outputs)
       if (is_image_path(name)) write_image(dir / name, image, tone, meta);
@@ -254,13 +307,18 @@ int run_fly(const FlyArgs& a) {
   const std::vector<WorldlineState> states = frame_states(path.worldline, path.schedule);
   const auto [first, last] = frame_range(a.frames, path.schedule.count);
   fs::create_directories(a.out_dir);
-  std::vector<int> todo;
+  std::vector<int> todo, done_before;
   std::vector<FrameFiles> todo_files;
   for (int k = first; k < last && !a.collect; ++k)
     if (FrameFiles f = frame_files(a, k); !complete(a.out_dir, f)) {
       todo.push_back(k);
       todo_files.push_back(f);
+    } else {
+      done_before.push_back(k);
     }
+  const std::string fingerprint =
+      a.collect ? std::string() : settings_fingerprint(a);
+  check_settings(a.out_dir, done_before, a, fingerprint);
   remove_temporaries(a.out_dir, todo_files);
 
   if (!todo.empty()) {
@@ -269,7 +327,7 @@ int run_fly(const FlyArgs& a) {
     const Solution solution = read_solution(a.solution);
     const SceneView view(solution);
     Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),
-                 {}, {}};
+                 {}, {}, fingerprint};
     seq.tone.quantity = *parse_quantity(a.display.quantity);
     seq.tone.curve = *parse_tone_curve(a.display.tone);
     seq.tone.exposure =
@@ -311,12 +369,10 @@ int run_fly(const FlyArgs& a) {
 
 CommandAction add_fly_command(CLI::App& app) {
   auto a = std::make_shared<FlyArgs>();
-  app.add_option("solution", a->solution, "Solution file from relrad solve (.vtp)")
-      ->required()
-      ->check(CLI::ExistingFile);
+  // No CLI::ExistingFile: a missing input is a bad input (exit 1), reported by its reader.
+  app.add_option("solution", a->solution, "Solution file from relrad solve (.vtp)")->required();
   app.add_option("path", a->path, "Path file (JSON): worldline, camera orientation, frames")
-      ->required()
-      ->check(CLI::ExistingFile);
+      ->required();
   app.add_option("-o,--output", a->out_dir, "Output folder")->required();
   app.add_option("--frames", a->frames, "Render only frames A..B-1 (half-open, from 0)");
   app.add_option("--fov", a->observer.fov_deg, "Vertical field of view, degrees in (0, 180)");

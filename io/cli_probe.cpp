@@ -1,4 +1,5 @@
-// relrad probe SOLUTION.vtp --position --beta --direction [--wavelengths]: one ray, as JSON.
+// relrad probe SOLUTION.vtp --position --beta --direction|--look-at [--wavelengths]: one ray,
+// as JSON.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -18,25 +19,46 @@ struct ProbeArgs {
   std::filesystem::path solution;
   ObserverArgs observer;
   ShadingArgs shading;
-  std::vector<double> direction;
+  std::vector<double> direction;  // observer frame
+  std::vector<double> look_at;    // scene point, m
 };
+
+/// Three finite numbers as a vector, or a usage error naming the option.
+Eigen::Vector3d vector_option(const std::vector<double>& v, const std::string& name) {
+  if (v.size() != 3) throw CLI::ValidationError(name, "needs three numbers x,y,z");
+  const Eigen::Vector3d out(v[0], v[1], v[2]);
+  if (!out.allFinite()) throw CLI::ValidationError(name, "must be finite");
+  return out;
+}
+
+/// The observer-frame viewing direction: --direction, or the direction in which the observer
+/// sees the scene point --look-at (the straight line to it in S, aberrated into S').
+Eigen::Vector3d probe_direction(const ProbeArgs& args, const CameraSpec& spec,
+                                const Aberration& aberration) {
+  if (!args.look_at.empty()) {
+    const Eigen::Vector3d to_point = vector_option(args.look_at, "--look-at") - spec.position_m;
+    if (!(to_point.norm() > 0.0))
+      throw CLI::ValidationError("--look-at", "must differ from the observer's position");
+    return aberration.view_to_observer(to_point.normalized());
+  }
+  if (args.direction.empty())
+    throw CLI::ValidationError("--direction", "give --direction dx,dy,dz or --look-at x,y,z");
+  const Eigen::Vector3d d = vector_option(args.direction, "--direction");
+  if (!(d.norm() > 0.0)) throw CLI::ValidationError("--direction", "must be non-zero");
+  return d.normalized();
+}
 
 nlohmann::json to_json(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
 
 int run_probe(const ProbeArgs& args) {
   CameraSpec spec = observer_spec(args.observer);
-  if (args.direction.size() != 3)
-    throw CLI::ValidationError("--direction", "needs three numbers dx,dy,dz");
-  Eigen::Vector3d d_observer(args.direction[0], args.direction[1], args.direction[2]);
-  if (!(d_observer.norm() > 0.0) || !d_observer.allFinite())
-    throw CLI::ValidationError("--direction", "must be a finite non-zero vector");
-  d_observer.normalize();
+  Aberration aberration(spec.beta);
+  const Eigen::Vector3d d_observer = probe_direction(args, spec, aberration);
   ShadingOptions shading = shading_options(args.shading);
   if (shading.spectral_nm.empty()) shading.spectral_nm = {450.0, 550.0, 650.0};
 
   Solution solution = read_solution(args.solution);
   SceneView view(solution);
-  Aberration aberration(spec.beta);
   Eigen::Vector3d d_scene = aberration.view_to_scene(d_observer);
   double doppler = aberration.doppler_for_view(d_observer);
 
@@ -84,8 +106,13 @@ CommandAction add_probe_command(CLI::App& app) {
   // No CLI::ExistingFile: read_solution reports a missing file as a bad input (exit 1).
   app.add_option("solution", args->solution, "Solution file from relrad solve (.vtp)")->required();
   add_observer_options(app, args->observer, false);
-  app.add_option("--direction", args->direction, "Viewing direction dx,dy,dz in the observer frame")
-      ->delimiter(',')->required();
+  auto* direction =
+      app.add_option("--direction", args->direction, "Viewing direction dx,dy,dz in the observer frame")
+          ->delimiter(',');
+  app.add_option("--look-at", args->look_at,
+                 "Or: the scene point x,y,z (m) to probe, seen where the observer sees it")
+      ->delimiter(',')
+      ->excludes(direction);
   add_shading_options(app, args->shading);
   return [args] { return run_probe(*args); };
 }

@@ -11,12 +11,12 @@
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
 #include <vtkUnsignedCharArray.h>
-#include <vtkXMLPolyDataWriter.h>
 
 #include <cstdio>
 #include <fstream>
 
 #include "io/atomic_file.hpp"
+#include "io/vtk_writer.hpp"
 #include "mesh/patch_mesh.hpp"
 
 namespace relrad {
@@ -77,21 +77,6 @@ vtkSmartPointer<vtkFieldData> observer_field_data(const Camera& camera, const Fi
   return fd;
 }
 
-void write_poly(const std::filesystem::path& file, vtkPolyData* poly) {
-  write_file_atomically(file, [&](const std::filesystem::path& temporary) {
-    auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-    writer->SetInputData(poly);
-    writer->SetFileName(temporary.c_str());
-    writer->SetDataModeToAppended();
-    writer->EncodeAppendedDataOff();  // raw binary, not base64
-    writer->SetCompressorTypeToZLib();
-    writer->SetHeaderTypeToUInt64();
-    writer->SetCompressionLevel(1);
-    if (writer->Write() != 1)
-      throw OutputError("cannot write '" + file.string() + "': the VTK writer failed");
-  });
-}
-
 vtkSmartPointer<vtkCellArray> triangles(const std::vector<std::array<int, 3>>& tris) {
   auto cells = vtkSmartPointer<vtkCellArray>::New();
   cells->AllocateExact(static_cast<vtkIdType>(tris.size()),
@@ -150,7 +135,7 @@ void write_fields(const std::filesystem::path& file, const PatchMesh& mesh, cons
   cd->AddArray(surface);
   cd->SetActiveScalars("doppler");
   poly->SetFieldData(observer_field_data(camera, metadata, fields_units));
-  write_poly(file, poly);
+  write_polydata(file, poly);
 }
 
 void write_apparent_mesh(const std::filesystem::path& file, const ApparentMesh& m,
@@ -213,7 +198,7 @@ void write_apparent_mesh(const std::filesystem::path& file, const ApparentMesh& 
   add_doubles(fd, "tone_exposure", {tone.exposure});
   add_string(fd, "tone_curve", to_string(tone.curve));
   poly->SetFieldData(fd);
-  write_poly(file, poly);
+  write_polydata(file, poly);
 }
 
 void write_pvd(const std::filesystem::path& file, const std::vector<CollectionEntry>& entries) {

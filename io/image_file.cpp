@@ -1,6 +1,7 @@
 #include "io/image_file.hpp"
 
 #include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -77,7 +78,7 @@ void write_png(const std::filesystem::path& file, const RenderedImage& image,
   spec.attribute("oiio:ColorSpace", "sRGB");
   spec.attribute("relrad:quantity", to_string(settings.quantity));
   spec.attribute("relrad:tone_curve", to_string(settings.curve));
-  spec.attribute("relrad:exposure", std::to_string(settings.exposure) +
+  spec.attribute("relrad:exposure", nlohmann::json(settings.exposure).dump() +
                                         (settings.quantity == Quantity::Colour
                                              ? " per cd m^-2" : " per W m^-2 sr^-1"));
   for (const auto& [name, value] : metadata) spec.attribute("relrad:" + name, value);

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include <OpenMesh/Core/System/omstream.hh>
@@ -137,6 +138,20 @@ bool finite_vertex_line(const std::string& rest) {
   return true;
 }
 
+// OpenMesh 9 (Debian builds keep assertions) aborts on a face corner without a vertex index
+// ("f /7 58 59": assertion !vhandles.empty(), found by fuzz_mesh), so corners are checked here:
+// "i", "i/t", "i//n" or "i/t/n" with i a non-zero integer. (An index past the vertices is left
+// to OpenMesh, which skips that face: a warning, see read_obj.)
+bool valid_corner(const std::string& corner) {
+  const std::string index = corner.substr(0, corner.find('/'));
+  const std::size_t digits = index.starts_with('-') ? 1 : 0;
+  if (index.size() <= digits || index.size() > 12 ||
+      !std::all_of(index.begin() + static_cast<long>(digits), index.end(),
+                   [](unsigned char c) { return std::isdigit(c); }))
+    return false;
+  return std::stol(index) != 0;
+}
+
 ObjText split_obj(std::istream& in, const std::string& display_name, Diagnostics& diagnostics) {
   ObjText text;
   std::map<std::string, int> index;
@@ -158,9 +173,22 @@ ObjText split_obj(std::istream& in, const std::string& display_name, Diagnostics
       auto [it, added] = index.try_emplace(current, static_cast<int>(text.groups.size()));
       if (added) text.groups.push_back(current), text.triangles.push_back(0);
       group = it->second;
+      // A trailing comment is no corner; OpenMesh gets the line without it.
+      if (const std::size_t hash = line.find('#'); hash != std::string::npos) {
+        line.erase(hash);
+        rest.erase(std::min(rest.size(), rest.find('#')));
+      }
       std::istringstream corners(rest);
       long count = 0;
-      for (std::string c; corners >> c;) ++count;
+      for (std::string c; corners >> c;) {
+        ++count;
+        if (!valid_corner(c))
+          diagnostics.error(display_name, std::to_string(number),
+                            "face corners must start with a vertex index (1-based, or negative "
+                            "from the last vertex), got \"" + c.substr(0, 40) + "\"");
+      }
+      if (count < 3)
+        diagnostics.error(display_name, std::to_string(number), "a face needs at least 3 corners");
       text.triangles[group] += std::max(0L, count - 2);
     }
     text.lines.push_back(line);
@@ -215,6 +243,14 @@ bool is_count(const std::string& text) {
          std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
 }
 
+/// A scalar type name of the PLY format.
+bool ply_type(const std::string& name) {
+  static const std::set<std::string> types = {
+      "char",  "uchar", "short",  "ushort", "int",    "uint",   "float",   "double",
+      "int8",  "uint8", "int16",  "uint16", "int32",  "uint32", "float32", "float64"};
+  return types.count(name) > 0;
+}
+
 // OpenMesh 9's PLY header parser loops forever (printing "Unsupported keyword" without end,
 // found by fuzz_mesh) when a number in the header does not parse or the header has no
 // end_header; so a file that says it is PLY gets its header checked here first.
@@ -247,9 +283,12 @@ bool check_ply_header(const std::string& bytes, const std::string& display_name,
         return fail(number, "must be \"element NAME COUNT\" with COUNT a whole number, got \"" +
                                 line + "\"");
     } else if (key == "property") {
-      const bool list = f.size() == 5 && f[1] == "list";
-      if (f.size() != 3 && !list)
-        return fail(number, "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\"");
+      // "property list uchar" (no second type, no name) also made OpenMesh loop (fuzz_mesh).
+      const bool list = f.size() == 5 && f[1] == "list" && ply_type(f[2]) && ply_type(f[3]);
+      if (!(f.size() == 3 && ply_type(f[1])) && !list)
+        return fail(number, "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
+                            "with PLY types (char, uchar, short, ushort, int, uint, float, "
+                            "double, int8 ... float64)");
     } else if (key != "comment" && key != "obj_info") {
       return fail(number, "unknown keyword \"" + key.substr(0, 40) + "\"");
     }

@@ -217,11 +217,11 @@ void add_display_options(CLI::App& app, DisplayArgs& a, bool self_exposure) {
         ->check(CLI::IsMember({"rest", "self"}));
 }
 
+/// The shortest text that reads back as the same double (nlohmann's Grisu form).
+static std::string number_text(double x) { return nlohmann::json(x).dump(); }
+
 static std::string vec_text(const Eigen::Vector3d& v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v[0] << "," << v[1] << "," << v[2];
-  return s.str();
+  return number_text(v[0]) + "," + number_text(v[1]) + "," + number_text(v[2]);
 }
 
 std::vector<std::pair<std::string, std::string>> observer_metadata(const CameraSpec& spec,
@@ -232,7 +232,7 @@ std::vector<std::pair<std::string, std::string>> observer_metadata(const CameraS
   if (spec.look_at_m) m.emplace_back("observer:look_at_m", vec_text(*spec.look_at_m));
   else m.emplace_back("observer:forward", vec_text(spec.forward));
   m.emplace_back("observer:up", vec_text(spec.up));
-  m.emplace_back("observer:vertical_fov_deg", std::to_string(spec.vertical_fov_deg));
+  m.emplace_back("observer:vertical_fov_deg", number_text(spec.vertical_fov_deg));
   m.emplace_back("observer:samples_per_pixel", std::to_string(spec.samples_per_pixel));
   m.emplace_back("observer:seed", std::to_string(spec.seed));
   m.emplace_back("mode", to_string(shading.mode));

@@ -24,10 +24,9 @@
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
 #include <vtkTypeUInt64Array.h>
-#include <vtkXMLPolyDataWriter.h>
 
-#include "io/atomic_file.hpp"
 #include "io/solution_file_detail.hpp"
+#include "io/vtk_writer.hpp"
 #include "radiosity/cie.hpp"
 
 namespace relrad {
@@ -318,22 +317,7 @@ void write_solution(const std::filesystem::path& file, const Solution& solution)
   add_report_fields(fd, solution.report);
   poly->SetFieldData(fd);
 
-  write_file_atomically(file, [&](const std::filesystem::path& temporary) {
-    detail::VtkMessages messages;
-    auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-    messages.observe(writer);
-    writer->SetInputData(poly);
-    writer->SetFileName(temporary.c_str());
-    writer->SetDataModeToAppended();
-    writer->EncodeAppendedDataOff();  // raw binary, not base64
-    writer->SetCompressorTypeToZLib();
-    writer->SetHeaderTypeToUInt64();
-    writer->SetCompressionLevel(1);
-    if (writer->Write() != 1 || !messages.errors.empty())
-      throw OutputError("cannot write '" + file.string() + "': " +
-                        (messages.errors.empty() ? std::string("the VTK writer failed")
-                                                 : messages.errors.front()));
-  });
+  write_polydata(file, poly);
 }
 
 }  // namespace relrad

@@ -116,8 +116,9 @@ TriMesh clean_surface(const TriMesh& input, const std::string& surface_name,
     if (!mesh.add_face(a, b, c).is_valid()) {
       // Non-manifold or inconsistently wound here: keep the face (and its area) on its own.
       ++unshared;
-      mesh.add_face(mesh.add_vertex(mesh.point(a)), mesh.add_vertex(mesh.point(b)),
-                    mesh.add_vertex(mesh.point(c)));
+      // Copies: add_vertex may reallocate the storage mesh.point() refers to.
+      const TriMesh::Point pa = mesh.point(a), pb = mesh.point(b), pc = mesh.point(c);
+      mesh.add_face(mesh.add_vertex(pa), mesh.add_vertex(pb), mesh.add_vertex(pc));
     }
   }
   report.degenerate_removed += degenerate;
@@ -178,10 +179,12 @@ TriMesh split_sharp_vertices(const TriMesh& mesh, double sharp_angle_deg) {
       if (!vertex_of_root[root].is_valid()) vertex_of_root[root] = split.add_vertex(mesh.point(v));
       handles[k++] = vertex_of_root[root];
     }
-    if (!split.add_face(handles[0], handles[1], handles[2]).is_valid())
-      split.add_face(split.add_vertex(split.point(handles[0])),
-                     split.add_vertex(split.point(handles[1])),
-                     split.add_vertex(split.point(handles[2])));
+    if (!split.add_face(handles[0], handles[1], handles[2]).is_valid()) {
+      // Copies: add_vertex may reallocate the storage split.point() refers to.
+      const TriMesh::Point p0 = split.point(handles[0]), p1 = split.point(handles[1]),
+                           p2 = split.point(handles[2]);
+      split.add_face(split.add_vertex(p0), split.add_vertex(p1), split.add_vertex(p2));
+    }
   }
   return split;
 }

@@ -25,7 +25,8 @@ void PatchMesh::append(const TriMesh& surface_mesh, int material,
     if (!m_mesh.add_face(fv[0], fv[1], fv[2]).is_valid()) {
       // OpenMesh refuses faces that would be non-manifold; such a face gets its own vertices
       // so that face index = patch index holds for every input face.
-      for (auto& h : fv) h = m_mesh.add_vertex(m_mesh.point(h));
+      // A copy: add_vertex may reallocate the storage m_mesh.point() refers to.
+      for (auto& h : fv) h = m_mesh.add_vertex(TriMesh::Point(m_mesh.point(h)));
       m_mesh.add_face(fv[0], fv[1], fv[2]);
     }
     std::array<Eigen::Vector3d, 3> p;

@@ -51,6 +51,8 @@ int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission,
     min_cos = std::min(min_cos, node.axis.dot(mesh.normal(m_order[k])));
   node.cone = std::acos(std::clamp(min_cos, -1.0, 1.0));
   node.flat = node.cone < 1e-5;
+  node.cos_cone = std::cos(node.cone);
+  node.sin_cone = std::sin(node.cone);
   node.max_reflectance = max_rho;
   node.center = box.center();
   node.radius = 0.5 * box.diagonal().norm();
@@ -61,6 +63,20 @@ int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission,
   if (count == 1) {
     node.patch = m_order[first];
     m_leaf[node.patch] = index;
+    m_nodes[index] = node;
+    return index;
+  }
+  // Emitters never share a node with non-emitters: a cluster link carries its source's area-
+  // averaged radiosity with its area-averaged form factor, and an emitter's neighbours (the
+  // ceiling around and behind a lamp) see far less of the room than the emitter does, so a
+  // mixed node under-transports the emitted power (22 % of it lost at refine_epsilon 0.2).
+  const auto emits = [&](int f) { return emission[f] > 0.0; };
+  const auto begin = m_order.begin() + first, end = begin + count;
+  const int emitters = static_cast<int>(std::count_if(begin, end, emits));
+  if (emitters > 0 && emitters < count) {
+    std::stable_partition(begin, end, emits);  // stable: deterministic order
+    node.child[0] = build(mesh, emission, reflectance, first, emitters);
+    node.child[1] = build(mesh, emission, reflectance, first + emitters, count - emitters);
     m_nodes[index] = node;
     return index;
   }

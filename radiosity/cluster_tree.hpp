@@ -28,6 +28,8 @@ struct ClusterNode {
   /// Normal cone: unit axis and half-angle (rad) holding every patch normal.
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   double cone = 0.0;
+  /// cos and sin of `cone`, for the oracle's angle bounds without inverse trigonometry.
+  double cos_cone = 1.0, sin_cone = 0.0;
   /// Every patch has the same normal (cone below 1e-5 rad): one plane, one orientation.
   bool flat = true;
   /// Largest emitted exitance of a patch inside, summed over bins, W m^-2.
@@ -40,7 +42,9 @@ struct ClusterNode {
   bool leaf() const { return child[0] < 0; }
 };
 
-/// Binary BVH by median splits along the longest axis of the centroids' bounds. Nodes are stored
+/// Binary BVH by median splits along the longest axis of the centroids' bounds, except that a
+/// node holding both emitting and non-emitting patches is first split into those two sets (so
+/// no cluster link averages a lamp with its dark surroundings). Nodes are stored
 /// in depth-first pre-order (parents before children), node 0 is the root. Deterministic.
 class ClusterTree {
  public:

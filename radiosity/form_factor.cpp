@@ -24,16 +24,6 @@ double patch_radius(const PatchMesh& mesh, int face) {
   return std::max({(v[0] - c).norm(), (v[1] - c).norm(), (v[2] - c).norm()});
 }
 
-// The four midpoint-subdivision children of a triangle, as corner triples.
-void subdivide(const std::array<Eigen::Vector3d, 3>& t, std::vector<std::array<Eigen::Vector3d, 3>>& out) {
-  const Eigen::Vector3d m01 = 0.5 * (t[0] + t[1]), m12 = 0.5 * (t[1] + t[2]),
-                        m20 = 0.5 * (t[2] + t[0]);
-  out.push_back({t[0], m01, m20});
-  out.push_back({m01, t[1], m12});
-  out.push_back({m20, m12, t[2]});
-  out.push_back({m01, m12, m20});
-}
-
 }  // namespace
 
 Eigen::Vector3d sample_triangle(const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
@@ -92,34 +82,50 @@ int form_factor_quadrature_level(const PatchMesh& mesh, int i, int j) {
   const double ratio = d / (patch_radius(mesh, i) + patch_radius(mesh, j));
   // Thresholds keep the quadrature error of the 1/r^2 integrand near 1 % of F per pair and
   // far below that in sums over many pairs (test_form_factor: analytic values, reciprocity).
-  if (ratio > 12.0) return -1;
-  if (ratio > 6.0) return 0;
-  if (ratio > 3.0) return 1;
-  if (ratio > 1.5) return 2;
+  if (ratio > 6.0) return -1;
+  if (ratio > 3.0) return 0;
+  if (ratio > 1.5) return 1;
+  if (ratio > 0.75) return 2;
   return 3;
 }
 
-double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int level) {
-  const auto src = corners(mesh, j);
-  const Eigen::Vector3d& n = mesh.normal(i);
-  std::vector<std::array<Eigen::Vector3d, 3>> cells{corners(mesh, i)}, next;
-  for (int l = 0; l < level; ++l) {
-    next.clear();
-    for (const auto& c : cells) subdivide(c, next);
-    cells.swap(next);
-  }
-  // Per cell the 3-point interior rule (barycentrics 2/3, 1/6, 1/6), exact for quadratics:
-  // one order above the centroid rule, which left 1-2 % reciprocity gaps at moderate distance.
-  if (level < 0)  // far apart: the centroid alone, O((size / distance)^2) relative error
-    return point_triangle_form_factor((cells[0][0] + cells[0][1] + cells[0][2]) / 3.0, n,
-                                      src[0], src[1], src[2]);
-  double sum = 0.0;
-  for (const auto& c : cells)
+namespace {
+
+using Corners = std::array<Eigen::Vector3d, 3>;
+
+// Adds the 3-point rule over the 4^level midpoint-subdivision cells of c to sum, in the order
+// of the cells' subdivision paths; recursion on the stack instead of a cell list per call.
+void add_cells(const Corners& c, int level, const Eigen::Vector3d& n, const Corners& src,
+               double& sum) {
+  if (level == 0) {
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d p = (4.0 * c[k] + c[(k + 1) % 3] + c[(k + 2) % 3]) / 6.0;
       sum += point_triangle_form_factor(p, n, src[0], src[1], src[2]);
     }
-  return sum / static_cast<double>(3 * cells.size());
+    return;
+  }
+  const Eigen::Vector3d m01 = 0.5 * (c[0] + c[1]), m12 = 0.5 * (c[1] + c[2]),
+                        m20 = 0.5 * (c[2] + c[0]);
+  add_cells({c[0], m01, m20}, level - 1, n, src, sum);
+  add_cells({m01, c[1], m12}, level - 1, n, src, sum);
+  add_cells({m20, m12, c[2]}, level - 1, n, src, sum);
+  add_cells({m01, m12, m20}, level - 1, n, src, sum);
+}
+
+}  // namespace
+
+double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int level) {
+  const auto src = corners(mesh, j);
+  const Eigen::Vector3d& n = mesh.normal(i);
+  const Corners recv = corners(mesh, i);
+  if (level < 0)  // far apart: the centroid alone, O((size / distance)^2) relative error
+    return point_triangle_form_factor((recv[0] + recv[1] + recv[2]) / 3.0, n, src[0], src[1],
+                                      src[2]);
+  // Per cell the 3-point interior rule (barycentrics 2/3, 1/6, 1/6), exact for quadratics:
+  // one order above the centroid rule, which left 1-2 % reciprocity gaps at moderate distance.
+  double sum = 0.0;
+  add_cells(recv, level, n, src, sum);
+  return sum / static_cast<double>(3 << (2 * level));
 }
 
 double patch_form_factor(const PatchMesh& mesh, const RayEngine& engine, int i, int j, int rays,

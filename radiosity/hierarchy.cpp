@@ -1,12 +1,16 @@
 #include "radiosity/hierarchy.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 
 #include "mesh/patch_mesh.hpp"
 #include "mesh/ray_engine.hpp"
@@ -30,7 +34,13 @@ struct Candidate {
   int a, b;
   long long first = 0;
   int count = 0;
+  double cached = -1.0;  // the pair's t from LinkOptions::reuse, or -1
 };
+
+std::uint64_t pair_key(int a, int b) {
+  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 |
+         static_cast<std::uint32_t>(b);
+}
 
 Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
   Ray r;
@@ -43,41 +53,59 @@ Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
   return r;
 }
 
+/// Children pairs of p for a split action, into out; returns how many (0-3).
+int children(const ClusterTree& tree, Pair p, PairAction action, Pair* out) {
+  const ClusterNode& a = tree.node(p.a);
+  switch (action) {
+    case PairAction::split_a:
+      out[0] = {a.child[0], p.b};
+      out[1] = {a.child[1], p.b};
+      return 2;
+    case PairAction::split_b: {
+      const ClusterNode& b = tree.node(p.b);
+      out[0] = {p.a, b.child[0]};
+      out[1] = {p.a, b.child[1]};
+      return 2;
+    }
+    case PairAction::split_self:
+      out[0] = {a.child[0], a.child[0]};
+      out[1] = {a.child[1], a.child[1]};
+      out[2] = {a.child[0], a.child[1]};
+      return 3;
+    default: return 0;
+  }
+}
+
 /// Breadth-first refinement from the root's self-link; returns the linked pairs in a fixed
-/// order (each round's pairs in the order of their parents).
+/// order (each round's pairs in the order of their parents). Each round classifies in
+/// parallel, counts every pair's outputs, and writes them at prefix-sum offsets in parallel.
 std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle) {
   std::vector<Pair> frontier{{0, 0}}, next, linked;
   std::vector<PairAction> action;
+  std::vector<long long> at;  // per frontier pair: first output slot in next
   while (!frontier.empty()) {
-    action.resize(frontier.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, frontier.size(), 1024),
+    const std::size_t n = frontier.size();
+    action.resize(n);
+    at.resize(n + 1);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t k = r.begin(); k != r.end(); ++k)
                           action[k] = oracle.classify(frontier[k].a, frontier[k].b);
                       });
-    next.clear();
-    for (std::size_t k = 0; k < frontier.size(); ++k) {
-      const Pair p = frontier[k];
-      const ClusterNode& a = tree.node(p.a);
-      const ClusterNode& b = tree.node(p.b);
-      switch (action[k]) {
-        case PairAction::drop: break;
-        case PairAction::link: linked.push_back(p); break;
-        case PairAction::split_a:
-          next.push_back({a.child[0], p.b});
-          next.push_back({a.child[1], p.b});
-          break;
-        case PairAction::split_b:
-          next.push_back({p.a, b.child[0]});
-          next.push_back({p.a, b.child[1]});
-          break;
-        case PairAction::split_self:
-          next.push_back({a.child[0], a.child[0]});
-          next.push_back({a.child[1], a.child[1]});
-          next.push_back({a.child[0], a.child[1]});
-          break;
-      }
+    long long total = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      at[k] = total;
+      if (action[k] == PairAction::link) linked.push_back(frontier[k]);
+      total += action[k] == PairAction::split_self ? 3
+               : action[k] == PairAction::split_a || action[k] == PairAction::split_b ? 2
+                                                                                      : 0;
     }
+    next.resize(total);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k != r.end(); ++k)
+                          children(tree, frontier[k], action[k], &next[at[k]]);
+                      });
     frontier.swap(next);
   }
   return linked;
@@ -94,7 +122,11 @@ class Sampler {
     const ClusterNode& a = m_tree.node(c.a);
     const ClusterNode& b = m_tree.node(c.b);
     const int k_total = std::max(1, m_opt.shadow_rays);
-    const auto u = [&](int k, int d) { return hash_uniform(m_opt.seed, c.a, c.b, 8 * k + d); };
+    // One mix per number from a per-pair stream key: a pure function of (seed, a, b, k, d).
+    const std::uint64_t stream = mix64(mix64(mix64(m_opt.seed) ^ c.a) ^ c.b);
+    const auto u = [&](int k, int d) {
+      return static_cast<double>(mix64(stream ^ (8 * k + d)) >> 11) * 0x1.0p-53;
+    };
     const int shift = static_cast<int>(u(k_total, 0) * k_total);
     // Unoccluded geometry: the contour form factor for two patches; for clusters the unbiased
     // point-pair estimate at the shadow rays' end points (a far-field estimate from the vector
@@ -112,12 +144,19 @@ class Sampler {
       return;
     }
     int n = 0;
+    // A leaf's corners are fetched once for all its rays (a leaf samples only its patch).
+    const Corners leaf_a = a.leaf() ? corners(a.patch) : Corners{},
+                  leaf_b = b.leaf() ? corners(b.patch) : Corners{};
     for (int k = 0; k < k_total; ++k) {
       const int kb = (k + shift) % k_total;
-      const int i = m_tree.sample_patch(c.a, (k + u(k, 0)) / k_total);
-      const int j = m_tree.sample_patch(c.b, (kb + u(k, 1)) / k_total);
-      const Eigen::Vector3d p = point(i, a.leaf() ? k : -1, u(k, 2), u(k, 3));
-      const Eigen::Vector3d q = point(j, b.leaf() ? kb : -1, u(k, 4), u(k, 5));
+      const int i = a.leaf() ? a.patch : m_tree.sample_patch(c.a, (k + u(k, 0)) / k_total);
+      const int j = b.leaf() ? b.patch : m_tree.sample_patch(c.b, (kb + u(k, 1)) / k_total);
+      const Eigen::Vector3d p = a.leaf() ? sample_triangle_stratum(leaf_a[0], leaf_a[1],
+                                                                   leaf_a[2], k, u(k, 2), u(k, 3))
+                                         : point(i, u(k, 2), u(k, 3));
+      const Eigen::Vector3d q = b.leaf() ? sample_triangle_stratum(leaf_b[0], leaf_b[1],
+                                                                   leaf_b[2], kb, u(k, 4), u(k, 5))
+                                         : point(j, u(k, 4), u(k, 5));
       double gk = g_all;
       if (gk < 0.0) {
         const Eigen::Vector3d w = q - p;
@@ -133,13 +172,15 @@ class Sampler {
   }
 
  private:
-  // Uniform point of the patch; in quarter `stratum` of it when stratum >= 0.
-  Eigen::Vector3d point(int face, int stratum, double u1, double u2) const {
+  using Corners = std::array<Eigen::Vector3d, 3>;
+  Corners corners(int face) const {
     const auto t = m_mesh.triangle(face);
-    if (stratum < 0)
-      return sample_triangle(m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2]), u1, u2);
-    return sample_triangle_stratum(m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2]),
-                                   stratum, u1, u2);
+    return {m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2])};
+  }
+  // Uniform point of the patch.
+  Eigen::Vector3d point(int face, double u1, double u2) const {
+    const Corners v = corners(face);
+    return sample_triangle(v[0], v[1], v[2], u1, u2);
   }
 
   const PatchMesh& m_mesh;
@@ -152,53 +193,110 @@ struct HalfLink {
   float factor;
 };
 
+/// Ray buffers reused by every block: fresh 40 MB buffers per block cost more in construction
+/// and first-touch page faults than the link sampling itself. Rays are sampled into fixed
+/// slots (k_total per candidate), then compacted into the dense buffer that is cast.
+struct Scratch {
+  std::vector<Ray> slots, rays;
+  std::vector<double> slot_g, g, t;
+  std::vector<unsigned char> hit;
+  std::vector<std::size_t> at;
+};
+
 /// Rays for a block of candidates, cast in one parallel batch; appends the two directed links
-/// of every pair with a nonzero form factor.
+/// of every pair with a nonzero form factor. Every parallel step writes fixed positions.
 void finish_block(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
                   std::vector<Candidate>& block, int k_total, std::vector<HalfLink>& out,
-                  LinkSet& links) {
+                  LinkSet& links, Scratch& scratch,
+                  bool keep, std::vector<std::pair<std::uint64_t, double>>& cache) {
   const std::size_t n = block.size();
-  std::vector<Ray> rays(n * k_total);
-  std::vector<double> g(n * k_total);
+  if (scratch.slots.size() < n * k_total) {
+    scratch.slots.resize(n * k_total);
+    scratch.slot_g.resize(n * k_total);
+    scratch.rays.resize(n * k_total);
+    scratch.g.resize(n * k_total);
+    scratch.hit.resize(n * k_total);
+  }
+  if (scratch.t.size() < n) scratch.t.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c)
-                        sampler.sample(block[c], &rays[c * k_total], &g[c * k_total]);
+                        if (block[c].cached < 0.0)
+                          sampler.sample(block[c], &scratch.slots[c * k_total],
+                                         &scratch.slot_g[c * k_total]);
                     });
-  // Compact to one dense array (fixed order), then cast it in 16-wide packets.
   long long total = 0;
   for (Candidate& c : block) {
-    const long long from = static_cast<long long>(&c - block.data()) * k_total;
     c.first = total;
-    for (int r = 0; r < c.count; ++r) {
-      rays[total + r] = rays[from + r];
-      g[total + r] = g[from + r];
-    }
     total += c.count;
   }
-  std::vector<unsigned char> hit(total);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t c = r.begin(); c != r.end(); ++c)
+                        for (int k = 0; k < block[c].count; ++k) {
+                          scratch.rays[block[c].first + k] = scratch.slots[c * k_total + k];
+                          scratch.g[block[c].first + k] = scratch.slot_g[c * k_total + k];
+                        }
+                    });
   const auto t_vis = Clock::now();
   tbb::parallel_for(tbb::blocked_range<long long>(0, total, 1024),
                     [&](const tbb::blocked_range<long long>& r) {
-                      engine.occluded(std::span<const Ray>(&rays[r.begin()], r.size()),
-                                      std::span<unsigned char>(&hit[r.begin()], r.size()));
+                      engine.occluded(
+                          std::span<const Ray>(&scratch.rays[r.begin()], r.size()),
+                          std::span<unsigned char>(&scratch.hit[r.begin()], r.size()));
                     });
   links.visibility_seconds += std::chrono::duration<double>(Clock::now() - t_vis).count();
   links.rays += total;
-  for (const Candidate& c : block) {
-    double t = 0.0;
-    for (int r = 0; r < c.count; ++r)
-      if (!hit[c.first + r]) t += g[c.first + r];
-    if (t <= 0.0) continue;
-    const ClusterNode& a = tree.node(c.a);
-    const ClusterNode& b = tree.node(c.b);
-    out.push_back({c.a, c.b, static_cast<float>(b.area * t)});
-    out.push_back({c.b, c.a, static_cast<float>(a.area * t)});
-    links.leaf_links += a.leaf() && b.leaf() ? 2 : 0;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t c = r.begin(); c != r.end(); ++c) {
+                        if (block[c].cached >= 0.0) {
+                          scratch.t[c] = block[c].cached;
+                          continue;
+                        }
+                        double t = 0.0;
+                        for (int k = 0; k < block[c].count; ++k)
+                          if (!scratch.hit[block[c].first + k]) t += scratch.g[block[c].first + k];
+                        scratch.t[c] = t;
+                      }
+                    });
+  // Output slots: two half-links per pair with a nonzero form factor, in candidate order.
+  const std::size_t base = out.size(), cache_base = cache.size();
+  std::size_t count = 0;
+  scratch.at.resize(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    scratch.at[c] = count;
+    count += scratch.t[c] > 0.0 ? 2 : 0;
+    links.reused_pairs += block[c].cached >= 0.0 ? 1 : 0;
   }
+  out.resize(base + count);
+  if (keep) cache.resize(cache_base + n);
+  links.leaf_links += tbb::parallel_reduce(  // an integer sum: any order gives the same
+      tbb::blocked_range<std::size_t>(0, n, 1024), 0LL,
+      [&](const tbb::blocked_range<std::size_t>& r, long long leaves) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+          const double t = scratch.t[c];
+          if (keep) cache[cache_base + c] = {pair_key(block[c].a, block[c].b), t};
+          if (t <= 0.0) continue;
+          const ClusterNode& a = tree.node(block[c].a);
+          const ClusterNode& b = tree.node(block[c].b);
+          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t)};
+          out[base + scratch.at[c] + 1] = {block[c].b, block[c].a, static_cast<float>(a.area * t)};
+          leaves += a.leaf() && b.leaf() ? 2 : 0;
+        }
+        return leaves;
+      },
+      std::plus<long long>());
 }
 
 }  // namespace
+
+double PairCache::find(int a, int b) const {
+  const std::uint64_t k = pair_key(a, b);
+  const auto it = std::lower_bound(entries.begin(), entries.end(), k,
+                                   [](const auto& e, std::uint64_t v) { return e.first < v; });
+  return it != entries.end() && it->first == k ? it->second : -1.0;
+}
 
 LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEngine& engine,
                     const LinkOptions& options, const std::function<void(double)>& progress) {
@@ -213,32 +311,76 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
 
   const Sampler sampler(mesh, tree, options);
   const int k_total = std::max(1, options.shadow_rays);
-  // Blocks bound the ray buffers (about 40 MB) and pace the progress report.
-  const std::size_t block_size = std::max<std::size_t>(4096, (1u << 20) / k_total);
+  // Blocks bound the ray buffers (about 5 MB each: written and read again while still in
+  // cache) and pace the progress report.
+  const std::size_t block_size = std::max<std::size_t>(4096, (1u << 17) / k_total);
   std::vector<HalfLink> half;
+  half.reserve(2 * pairs.size());
   std::vector<Candidate> block;
+  Scratch scratch;
+  if (options.keep_pairs) links.pairs.entries.reserve(pairs.size());
   for (std::size_t start = 0; start < pairs.size(); start += block_size) {
     const std::size_t end = std::min(pairs.size(), start + block_size);
     block.clear();
-    for (std::size_t k = start; k < end; ++k) block.push_back({pairs[k].a, pairs[k].b});
-    finish_block(sampler, engine, tree, block, k_total, half, links);
+    block.resize(end - start);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(start, end, 1024),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                          const Pair p = pairs[k];
+                          block[k - start] = {p.a, p.b, 0, 0,
+                                              options.reuse ? options.reuse->find(p.a, p.b) : -1.0};
+                        }
+                      });
+    finish_block(sampler, engine, tree, block, k_total, half, links, scratch, options.keep_pairs,
+                 links.pairs.entries);
     if (progress) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
   }
 
-  // Group by receiver node: a stable counting sort keeps the deterministic order.
-  for (const HalfLink& h : half) ++links.offsets[h.receiver + 1];
-  for (int r = 0; r < nodes; ++r) links.offsets[r + 1] += links.offsets[r];
-  std::vector<long long> cursor(links.offsets.begin(), links.offsets.end() - 1);
+  // Keys are unique, so the sorted order (and the cache) is independent of the thread count.
+  tbb::parallel_sort(links.pairs.entries.begin(), links.pairs.entries.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+  // Group by receiver node: a stable counting sort keeps the deterministic order. A fixed
+  // number of chunks (not threads) count and scatter in parallel; slots run receiver-major,
+  // then chunk, then position, exactly the serial stable order.
+  constexpr int chunks = 16;
+  const std::size_t chunk = (half.size() + chunks - 1) / chunks;
+  std::vector<long long> slot(static_cast<std::size_t>(chunks) * nodes, 0);
+  const auto chunk_range = [&](int c) {
+    return std::pair{std::min(half.size(), c * chunk), std::min(half.size(), (c + 1) * chunk)};
+  };
+  tbb::parallel_for(0, chunks, [&](int c) {
+    const auto [lo, hi] = chunk_range(c);
+    long long* count = &slot[static_cast<std::size_t>(c) * nodes];
+    for (std::size_t k = lo; k < hi; ++k) ++count[half[k].receiver];
+  });
+  long long running = 0;
+  for (int r = 0; r < nodes; ++r) {
+    links.offsets[r] = running;
+    for (int c = 0; c < chunks; ++c) {
+      const long long m = slot[static_cast<std::size_t>(c) * nodes + r];
+      slot[static_cast<std::size_t>(c) * nodes + r] = running;
+      running += m;
+    }
+  }
+  links.offsets[nodes] = running;
   links.source.resize(half.size());
   links.factor.resize(half.size());
   links.direction.resize(half.size());
-  for (const HalfLink& h : half) {
-    const long long k = cursor[h.receiver]++;
-    links.source[k] = h.source;
-    links.factor[k] = h.factor;
-    links.direction[k] =
-        (tree.node(h.receiver).center - tree.node(h.source).center).normalized().cast<float>();
-  }
+  tbb::parallel_for(0, chunks, [&](int c) {
+    const auto [lo, hi] = chunk_range(c);
+    long long* cursor = &slot[static_cast<std::size_t>(c) * nodes];
+    for (std::size_t k = lo; k < hi; ++k) {
+      const long long at = cursor[half[k].receiver]++;
+      links.source[at] = half[k].source;
+      links.factor[at] = half[k].factor;
+    }
+  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
+    for (int n = r.begin(); n != r.end(); ++n)
+      for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
+        links.direction[k] =
+            (tree.node(n).center - tree.node(links.source[k]).center).normalized().cast<float>();
+  });
   links.total_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return links;
 }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,6 +17,16 @@ class PatchMesh;
 class RayEngine;
 class ClusterTree;
 
+/// The linked node pairs of a build with their visibility-weighted transport sums (Candidate
+/// in hierarchy.cpp: F_ab = A_b t, F_ba = A_a t), sorted by key = a << 32 | b. A pair's value
+/// is a pure function of (seed, a, b, shadow_rays), so a later build with the same seed and
+/// ray count reuses it instead of casting its rays again: the result is bitwise the same.
+struct PairCache {
+  std::vector<std::pair<std::uint64_t, double>> entries;
+  /// The cached value of pair (a, b), or -1 when the pair is not in the cache.
+  double find(int a, int b) const;
+};
+
 /// Refinement settings. Radiosities are scalars summed over bins, W m^-2.
 struct LinkOptions {
   /// BF oracle: a node pair is linked when, both ways, (upper bound of the form factor) x
@@ -23,8 +34,9 @@ struct LinkOptions {
   /// <= epsilon * b_reference; otherwise the larger node is split.
   double epsilon = 0.01;
   /// Weight the transport by the relative variation of the kernel over the pair,
-  /// min(1, 2 (r_a + r_b) / d): an estimate of the link's error rather than its size. Off:
-  /// the coarser links it allows lose energy (open problem, see the solver report).
+  /// min(1, 2 (r_a + r_b) / d): an estimate of the link's error rather than its size. Off: on
+  /// the Cornell box it gives fewer links but a larger error per link than a smaller epsilon
+  /// without it (bench_solve accuracy measure).
   bool variation_weighted = false;
   /// Mean radiosity of the scene, W m^-2 (the scale the error is relative to).
   double b_reference = 1.0;
@@ -36,6 +48,10 @@ struct LinkOptions {
   /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
   std::uint64_t seed = 1;
+  /// Pairs of an earlier build with the same seed and shadow_rays (or null): reused.
+  const PairCache* reuse = nullptr;
+  /// Fill LinkSet::pairs (for a later build): 16 bytes per linked pair.
+  bool keep_pairs = false;
 };
 
 /// All links, grouped by receiver node: links of node r are [offsets[r], offsets[r+1]).
@@ -49,6 +65,11 @@ struct LinkSet {
   std::vector<Eigen::Vector3f> direction;
   long long rays = 0;
   long long leaf_links = 0;
+  /// Node pairs linked by this build that took their value from LinkOptions::reuse.
+  long long reused_pairs = 0;
+  /// With LinkOptions::keep_pairs: every linked pair of this build with its value, for a
+  /// later build's LinkOptions::reuse.
+  PairCache pairs;
   /// Wall time of the ray casting alone and of the whole link construction, s.
   double visibility_seconds = 0.0, total_seconds = 0.0;
   long long size() const { return static_cast<long long>(source.size()); }

@@ -11,8 +11,6 @@ namespace relrad {
 
 namespace {
 
-constexpr double half_pi = 0.5 * std::numbers::pi;
-
 // Largest and smallest n . p over the box, m.
 double support_max(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& n) {
   return n.dot(box.center()) + n.cwiseAbs().dot(0.5 * box.sizes());
@@ -21,16 +19,26 @@ double support_min(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& n) {
   return n.dot(box.center()) - n.cwiseAbs().dot(0.5 * box.sizes());
 }
 
-// Half-angle (rad) of the cone holding every direction from a point of x to a point of y.
-double spread(const ClusterNode& x, const ClusterNode& y, double d) {
+// cos and sin of alpha = x.cone + spread, spread the half-angle of the cone holding every
+// direction from a point of x to a point of y (asin((r_x + r_y) / d), pi/2 when the spheres
+// overlap). Sum formulas instead of acos/asin/cos: the oracle runs on every visited pair.
+struct ConeSum {
+  double c, s;
+};
+ConeSum cone_plus_spread(const ClusterNode& x, const ClusterNode& y, double d) {
   const double r = x.radius + y.radius;
-  return d > r ? std::asin(r / d) : half_pi;
+  const double ss = d > r ? r / d : 1.0, cs = std::sqrt(std::max(0.0, 1.0 - ss * ss));
+  return {x.cos_cone * cs - x.sin_cone * ss, x.sin_cone * cs + x.cos_cone * ss};
 }
 
-// Largest cosine between a normal of x and a direction from x to y.
+// Largest cosine between a normal of x and a direction from x to y: cos(clamp(phi - alpha, 0,
+// pi/2)) with cos(phi) = x.axis . u, alpha in [0, 3 pi/2] (cone <= pi, spread <= pi/2).
 double cos_bound(const ClusterNode& x, const ClusterNode& y, const Eigen::Vector3d& u, double d) {
-  const double phi = std::acos(std::clamp(x.axis.dot(u), -1.0, 1.0));
-  return std::cos(std::clamp(phi - x.cone - spread(x, y, d), 0.0, half_pi));
+  const double cp = std::clamp(x.axis.dot(u), -1.0, 1.0), sp = std::sqrt(1.0 - cp * cp);
+  const ConeSum a = cone_plus_spread(x, y, d);
+  // phi <= alpha: alpha >= pi (sin < 0, or sin = 0 with cos < 0), else compare cosines.
+  if (a.s < 0.0 || (a.s == 0.0 && a.c < 0.0) || cp >= a.c) return 1.0;
+  return std::max(0.0, cp * a.c + sp * a.s);  // cos(phi - alpha), phi - alpha in (0, pi]
 }
 
 }  // namespace
@@ -47,10 +55,13 @@ Facing facing(const ClusterNode& x, const ClusterNode& y) {
   const Eigen::Vector3d to = y.center - x.center;
   const double d = to.norm();
   if (d <= x.radius + y.radius) return Facing::mixed;
-  const double phi = std::acos(std::clamp(x.axis.dot(to / d), -1.0, 1.0));
-  const double beta = spread(x, y, d);
-  if (phi + x.cone + beta < half_pi) return Facing::front;
-  if (phi - x.cone - beta > half_pi) return Facing::back;
+  // phi + alpha < pi/2 (front) or phi - alpha > pi/2 (back) need alpha < pi/2 (cos > 0);
+  // then they read cos(phi) > cos(pi/2 - alpha) = sin(alpha), cos(phi) < -sin(alpha).
+  const double cp = std::clamp(x.axis.dot(to / d), -1.0, 1.0);
+  const ConeSum a = cone_plus_spread(x, y, d);
+  if (a.c <= 0.0) return Facing::mixed;
+  if (cp > a.s) return Facing::front;
+  if (cp < -a.s) return Facing::back;
   return Facing::mixed;
 }
 

@@ -10,6 +10,18 @@
 
 namespace relrad {
 
+namespace {
+
+// y += a x over n floats, the gather's inner loop (most links are flat to flat). An AVX2 clone
+// where the CPU has it: mul then add as in the default clone (no FMA contraction without the
+// fma target), so results are bitwise the same on either path.
+__attribute__((target_clones("avx2", "default"))) void axpy(float* __restrict y, float a,
+                                                            const float* __restrict x, int n) {
+  for (int k = 0; k < n; ++k) y[k] += a * x[k];
+}
+
+}  // namespace
+
 LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links, int bins)
     : m_tree(tree), m_links(links), m_bins(bins) {
   const int nodes = tree.node_count();
@@ -75,8 +87,12 @@ void LinkTransport::gather() {
         }
       for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
         const int s = m_links.source[l];
-        const Eigen::Vector3d u = m_links.direction[l].cast<double>();
         const float f = m_links.factor[l];
+        if (m_vec[s] < 0 && m_vec[n] < 0) {  // flat to flat, most links: one fused pass
+          axpy(hn, f, &m_node_b(s, 0), m_bins);
+          continue;
+        }
+        const Eigen::Vector3d u = m_links.direction[l].cast<double>();
         if (m_vec[s] < 0) {
           const float* bs = &m_node_b(s, 0);
           for (int k = 0; k < m_bins; ++k) value[k] = f * bs[k];

@@ -32,6 +32,9 @@ struct SolverReport {
   unsigned long long seed = 0;
   /// Emitted and absorbed power summed over the bins, W, and escaped power for open scenes.
   double emitted_w = 0.0, absorbed_w = 0.0, escaped_w = 0.0;
+  /// Of absorbed_w: power that ends on the back side of a one-sided surface (black there), W.
+  /// Not serialised.
+  double absorbed_back_w = 0.0;
 };
 
 /// Radiosity of every patch of the scene mesh on the scene wavelength grid. Only the reflected

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <numeric>
+#include <span>
 #include <string>
 
 #include <sys/resource.h>
@@ -93,12 +95,27 @@ double mean_reflectance(const Scene& scene, const BinnedScene& s) {
   return std::min(0.95, rho / (scene.mesh.total_area() * std::max(spectrum.sum(), 1e-300)));
 }
 
-/// Fraction of each patch's cosine-weighted hemisphere that escapes the scene (stratified rays).
-std::vector<double> escape_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                                     std::uint64_t seed) {
-  const int side = std::max(1, static_cast<int>(std::lround(std::sqrt(std::max(rays, 1)))));
-  std::vector<double> out(mesh.face_count(), 0.0);
+/// Per patch, the fractions of its cosine-weighted hemisphere (stratified rays) that escape the
+/// scene and that end on the back side of a one-sided surface (a lamp's back, seen from the
+/// ceiling): no link carries that power, the back side absorbs it.
+struct Exits {
+  std::vector<double> escape, back;
+};
+
+/// Exits of every patch from at least `rays` cosine rays; patches carrying a large share of the
+/// power (lamps) get a share of the total budget, up to 4096 rays,
+/// so that the escaped-power figure is not dominated by the sampling noise of a few lamp patches
+/// (16 rays on the Cornell lamp's 70 patches gave 0.203 instead of 0.187: a 2 % energy error).
+/// power: A_i B_i per patch, W.
+Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
+                     std::span<const double> power, std::uint64_t seed) {
+  const double total = std::max(std::accumulate(power.begin(), power.end(), 0.0), 1e-300);
+  const double budget = static_cast<double>(std::max(rays, 1)) * mesh.face_count();
+  Exits out{std::vector<double>(mesh.face_count(), 0.0),
+            std::vector<double>(mesh.face_count(), 0.0)};
   tbb::parallel_for(0, mesh.face_count(), [&](int i) {
+    const double want = std::clamp(budget * power[i] / total, static_cast<double>(rays), 4096.0);
+    const int side = std::max(1, static_cast<int>(std::lround(std::sqrt(want))));
     const Eigen::Vector3d n = mesh.normal(i);
     const Eigen::Vector3d t = n.unitOrthogonal(), b = n.cross(t);
     const auto tri = mesh.triangle(i);
@@ -116,9 +133,15 @@ std::vector<double> escape_fractions(const PatchMesh& mesh, const RayEngine& eng
       batch[k].t_near = 1e-6f;
       batch[k].ignore0 = i;
     }
-    std::vector<unsigned char> hit(batch.size());
-    engine.occluded(batch, hit);
-    out[i] = static_cast<double>(std::count(hit.begin(), hit.end(), 0)) / batch.size();
+    std::vector<Hit> hit(batch.size());
+    engine.closest_hit(batch, hit);
+    int escaped = 0, back = 0;
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      if (hit[k].face < 0) ++escaped;
+      else if (mesh.normal(hit[k].face).dot(batch[k].direction.cast<double>()) > 0.0) ++back;
+    }
+    out.escape[i] = static_cast<double>(escaped) / batch.size();
+    out.back[i] = static_cast<double>(back) / batch.size();
   });
   return out;
 }
@@ -144,14 +167,21 @@ std::vector<double> node_max_radiosity(const ClusterTree& tree, const RowMatrix&
 }
 
 /// Jacobi iterations b = E + rho H(b) from the given b; h holds the last gathered irradiance.
+/// extrapolate: at the end, add the geometric tail of the slowest mode, lambda / (1 - lambda)
+/// times the last change (lambda the last residual ratio, at most 0.9): Jacobi from E rises
+/// monotonically with the change shrinking by about lambda per sweep (0.5-0.55 on the Cornell
+/// box), so the tail brings b closer to the fixed point than another sweep would. For a pass
+/// whose b only seeds the next pass; h is then not updated to match.
 void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& transport,
-             const SolverOptions& options, RowMatrix& b, RowMatrix& h, SolverReport& report,
-             const std::function<void(double)>& progress) {
+             const SolverOptions& options, bool extrapolate, RowMatrix& b, RowMatrix& h,
+             SolverReport& report, const std::function<void(double)>& progress) {
   const PatchMesh& mesh = scene.mesh;
   const int n = mesh.face_count();
   RowMatrix next(n, b.cols());
   std::vector<double> change(n);
   report.stop_reason = "iteration cap";
+  double last = 0.0, ratio = 0.0;
+  int done = 0;
   for (int it = 0; it < options.max_iterations; ++it) {
     transport.apply(b, h);
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
@@ -166,6 +196,9 @@ void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& trans
     for (double c : change) residual += c;  // fixed order: thread-count independent
     report.iterations += 1;
     report.residual = residual / binned.emitted_w;
+    ratio = done > 0 && last > 0.0 ? report.residual / last : 0.0;
+    last = report.residual;
+    ++done;
     progress(std::clamp(std::log(std::max(report.residual, 1e-300)) / std::log(options.tolerance),
                         0.0, 1.0));
     if (report.residual <= options.tolerance) {
@@ -173,6 +206,11 @@ void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& trans
       break;
     }
   }
+  if (!extrapolate || done < 2 || !(ratio > 0.0 && ratio < 1.0)) return;
+  const float w = static_cast<float>(std::min(ratio, 0.9) / (1.0 - std::min(ratio, 0.9)));
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
+    for (int i = r.begin(); i != r.end(); ++i) b.row(i) += w * (b.row(i) - next.row(i));
+  });
 }
 
 }  // namespace
@@ -201,7 +239,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   report.emitted_w = binned.emitted_w;
 
   RowMatrix b = binned.emitted, h = RowMatrix::Zero(n, bins);
-  std::vector<double> escape(n, 0.0);
+  Exits exits{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
   if (n > 0 && binned.emitted_w > 0.0) {
     const auto t_setup = Clock::now();
     const RayEngine engine(mesh);
@@ -213,10 +251,12 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
     lo.b_reference = binned.emitted_w / mesh.total_area() / (1.0 - rho);
     lo.b_ambient = lo.b_reference * rho;
     lo.shadow_rays = options.shadow_rays;
+    lo.variation_weighted = options.variation_weighted;
     lo.seed = options.seed;
     // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
     // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
     const int passes = options.refine_passes;
+    PairCache earlier;  // the previous pass's pairs: same seed and rays, so reused exactly
     for (int pass = 0; pass < passes; ++pass) {
       const auto t_ff = Clock::now();
       std::vector<double> node_b;
@@ -224,19 +264,31 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       lo.node_radiosity = node_b;
       lo.epsilon = pass + 1 < passes ? options.refine_epsilon * options.first_pass_factor
                                      : options.refine_epsilon;
+      lo.reuse = pass > 0 ? &earlier : nullptr;
+      lo.keep_pairs = pass + 1 < passes;
       LinkSet links = build_links(mesh, tree, engine, lo,
                                   [&](double f) { progress("form factors", f); });
+      earlier = std::move(links.pairs);
       report.links = links.size();
       report.rays += links.rays;
       report.visibility_seconds += links.visibility_seconds;
       report.form_factor_seconds += seconds_since(t_ff);
       const auto t_solve = Clock::now();
       LinkTransport transport(tree, links, bins);
-      iterate(scene, binned, transport, options, b, h, report,
+      // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
+      // far below the refinement threshold's resolution, and the last pass starts from them.
+      SolverOptions pass_options = options;
+      if (pass + 1 < passes) pass_options.tolerance = std::max(options.tolerance, 1e-2);
+      iterate(scene, binned, transport, pass_options, pass + 1 < passes, b, h, report,
               [&](double f) { progress("solve", f); });
       report.solve_seconds += seconds_since(t_solve);
     }
-    if (options.escape_rays > 0) escape = escape_fractions(mesh, engine, options.escape_rays, options.seed);
+    if (options.escape_rays > 0) {
+      std::vector<double> power(n);
+      for (int i = 0; i < n; ++i)
+        power[i] = mesh.area(i) * b.row(i).cast<double>().dot(binned.width.cast<double>());
+      exits = exit_fractions(mesh, engine, options.escape_rays, power, options.seed);
+    }
   } else {
     report.stop_reason = "converged";
   }
@@ -246,8 +298,12 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
     const Eigen::VectorXd hi = h.row(i).cast<double>().transpose();
     const Eigen::VectorXd rho = binned.rho.row(mesh.material(i)).cast<double>().transpose();
     report.absorbed_w += mesh.area(i) * (Eigen::VectorXd::Ones(bins) - rho).cwiseProduct(hi).dot(width);
-    report.escaped_w += mesh.area(i) * escape[i] * b.row(i).cast<double>().transpose().dot(width);
+    const double leaving = mesh.area(i) * b.row(i).cast<double>().transpose().dot(width);
+    report.escaped_w += exits.escape[i] * leaving;
+    report.absorbed_back_w += exits.back[i] * leaving;
   }
+
+  report.absorbed_w += report.absorbed_back_w;
 
   Solution solution;
   solution.emitted = binned.emitted;
@@ -260,6 +316,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   progress("reconstruct", 1.0);
   solution.scene = std::move(scene);
   report.total_seconds = seconds_since(t_start);
+
   report.peak_memory_mb = peak_memory_mb();
   solution.report = report;
   return solution;

@@ -27,10 +27,14 @@ struct SolverOptions {
   /// refine_epsilon x first_pass_factor, then rebuilds the links from that solution's
   /// radiosities (BF refinement) and solves again from it.
   int refine_passes = 2;
-  double first_pass_factor = 4.0;
+  double first_pass_factor = 16.0;
+  /// Weight the oracle's transport estimate by the kernel's relative variation over the pair
+  /// (LinkOptions::variation_weighted): far links get coarser.
+  bool variation_weighted = false;
   /// Shadow rays per link; also the number of stratified point pairs per cluster link.
   int shadow_rays = 4;
-  /// Cosine-distributed rays per patch to measure the power escaping an open scene.
+  /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the
+  /// power absorbed by back sides of one-sided surfaces).
   int escape_rays = 16;
   /// Called from the calling thread with a phase name and the fraction done in [0, 1].
   std::function<void(const char* phase, double fraction)> progress;

@@ -13,13 +13,12 @@ Aberration::Aberration(const Eigen::Vector3d& beta) : m_beta(beta) {
 
 Eigen::Vector3d Aberration::transform(const Eigen::Vector3d& k, double signed_speed) const {
   if (m_speed == 0.0) return k;
-  // 4-momentum (1, k) boosted by signed_speed * n: energy gamma (1 - s k.n), momentum
-  // k + ((gamma - 1) k.n - gamma s) n. Dividing by the energy gives the unit direction; the
-  // final normalisation only removes rounding.
+  // 4-momentum (1, k) boosted by signed_speed * n: energy gamma (1 - s k.n) > 0, momentum
+  // k + ((gamma - 1) k.n - gamma s) n. The unit direction is momentum / energy, which is the
+  // normalised momentum: one square root, no division by the energy (a third of camera cost).
   const double kn = k.dot(m_axis);
-  const double energy = m_gamma * (1.0 - signed_speed * kn);
   const Eigen::Vector3d p = k + (m_gamma_minus_1 * kn - m_gamma * signed_speed) * m_axis;
-  return (p / energy).normalized();
+  return p.normalized();
 }
 
 Eigen::Vector3d Aberration::propagation_to_observer(const Eigen::Vector3d& k) const {

@@ -64,25 +64,50 @@ struct VertexKeyHash {
   }
 };
 
+/// Key of the undirected patch edge (a, b), vertex ids of a mesh with `count` vertices.
+long long edge_key(int a, int b, int count) {
+  return static_cast<long long>(std::min(a, b)) * count + std::max(a, b);
+}
+
+/// Level of every patch edge: the finest of the faces that share it (whatever their material),
+/// so that both sides split it alike. A coarse face next to a finer one then fans its boundary
+/// triangles to the finer edge's points instead of leaving T-junctions, which would open cracks
+/// once the finer side's edge curves as seen.
+std::unordered_map<long long, int> edge_levels(const PatchMesh& mesh, const std::vector<int>& level) {
+  std::unordered_map<long long, int> out;
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const auto t = mesh.triangle(f);
+    for (int e = 0; e < 3; ++e) {
+      int& l = out[edge_key(t[e], t[(e + 1) % 3], mesh.vertex_count())];
+      l = std::max(l, level[f]);
+    }
+  }
+  return out;
+}
+
 /// Topology and scene-frame points; shading and apparent positions come later, in parallel.
 class MeshBuilder {
  public:
-  MeshBuilder(const PatchMesh& mesh, ApparentMesh& out, int max_level)
-      : m_mesh(mesh), m_out(out), m_max_level(max_level) {}
+  MeshBuilder(const PatchMesh& mesh, ApparentMesh& out, const std::vector<int>& levels,
+              int max_level)
+      : m_mesh(mesh), m_out(out), m_edge_levels(edge_levels(mesh, levels)),
+        m_max_level(max_level) {}
 
+  /// Split the face into 4^level triangles; grid points are barycentric k = (n - i - j, i, j)
+  /// over n = 2^level. Face edge z is the one where k[z] = 0.
   void add_face(int face, int level) {
     const int n = 1 << level;
     const auto corner = m_mesh.triangle(face);
-    std::vector<int> index((n + 1) * (n + 1), -1);
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i + j <= n; ++i)
-        index[j * (n + 1) + i] = vertex(face, level, {n - i - j, i, j}, corner);
-    auto at = [&](int i, int j) { return index[j * (n + 1) + i]; };
+    m_grid.assign((n + 1) * (n + 1), -1);
+    std::array<int, 3> edge_level{};
+    for (int z = 0; z < 3; ++z)
+      edge_level[z] = m_edge_levels.at(
+          edge_key(corner[(z + 1) % 3], corner[(z + 2) % 3], m_mesh.vertex_count()));
     for (int j = 0; j < n; ++j)
       for (int i = 0; i + j < n; ++i) {
-        push_triangle({at(i, j), at(i + 1, j), at(i, j + 1)}, face, level);
+        add_cell(face, level, {{{i, j}, {i + 1, j}, {i, j + 1}}}, corner, edge_level);
         if (i + j + 2 <= n)
-          push_triangle({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, face, level);
+          add_cell(face, level, {{{i + 1, j}, {i + 1, j + 1}, {i, j + 1}}}, corner, edge_level);
       }
   }
 
@@ -115,6 +140,66 @@ class MeshBuilder {
     return static_cast<int>(m_out.vertex_patch.size()) - 1;
   }
 
+  using GridPoint = std::array<int, 2>;  // (i, j)
+
+  std::array<int, 3> barycentric(GridPoint p, int n) const { return {n - p[0] - p[1], p[0], p[1]}; }
+
+  /// One grid triangle (counter-clockwise as the face). Its edges on a face edge split finer
+  /// than `level` get that edge's points, and the cell becomes a fan: from the opposite corner
+  /// if one edge is split, else from the cell's centre.
+  void add_cell(int face, int level, const std::array<GridPoint, 3>& cell,
+                const std::array<int, 3>& corner, const std::array<int, 3>& edge_level) {
+    const int n = 1 << level;
+    std::vector<int> ring;  // the cell's boundary, counter-clockwise
+    int split_edges = 0, split_at = 0;
+    for (int e = 0; e < 3; ++e) {
+      const std::array<int, 3> a = barycentric(cell[e], n), b = barycentric(cell[(e + 1) % 3], n);
+      int& cached = m_grid[cell[e][1] * (n + 1) + cell[e][0]];
+      if (cached < 0) cached = vertex(face, level, a, corner);
+      ring.push_back(cached);
+      int fine = level;
+      for (int z = 0; z < 3; ++z)
+        if (a[z] == 0 && b[z] == 0) fine = std::max(fine, edge_level[z]);
+      if (fine == level) continue;
+      ++split_edges;
+      split_at = static_cast<int>(ring.size()) - 1;
+      const int m = 1 << (fine - level);
+      for (int t = 1; t < m; ++t) {
+        std::array<int, 3> k{};
+        for (int c = 0; c < 3; ++c) k[c] = a[c] * (m - t) + b[c] * t;
+        ring.push_back(vertex(face, fine, k, corner));
+      }
+    }
+    const int size = static_cast<int>(ring.size());
+    if (split_edges == 0) {
+      push_triangle({ring[0], ring[1], ring[2]}, face, level);
+    } else if (split_edges == 1) {
+      // The corner before the split edge's start is opposite it.
+      const int apex = ring[(split_at + size - 1) % size];
+      for (int t = 0; t + 2 < size; ++t)
+        push_triangle({apex, ring[(split_at + t) % size], ring[(split_at + t + 1) % size]}, face,
+                      level);
+    } else {
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (const GridPoint& p : cell) {
+        const std::array<int, 3> k = barycentric(p, n);
+        centre += Eigen::Vector3d(k[0], k[1], k[2]) / (3.0 * n);
+      }
+      const int mid = interior_vertex(face, centre, corner);
+      for (int t = 0; t < size; ++t) push_triangle({mid, ring[t], ring[(t + 1) % size]}, face, level);
+    }
+  }
+
+  /// A vertex of this face alone at barycentric coordinates w (summing to 1).
+  int interior_vertex(int face, const Eigen::Vector3d& w, const std::array<int, 3>& corner) {
+    m_out.vertex_patch.push_back(face);
+    m_out.scene_position_m.push_back(w[0] * m_mesh.point(corner[0]) +
+                                     w[1] * m_mesh.point(corner[1]) +
+                                     w[2] * m_mesh.point(corner[2]));
+    uv.emplace_back(static_cast<float>(w[1]), static_cast<float>(w[2]));
+    return static_cast<int>(m_out.vertex_patch.size()) - 1;
+  }
+
   void push_triangle(std::array<int, 3> t, int face, int level) {
     m_out.triangles.push_back(t);
     m_out.triangle_patch.push_back(face);
@@ -123,7 +208,9 @@ class MeshBuilder {
 
   const PatchMesh& m_mesh;
   ApparentMesh& m_out;
+  std::unordered_map<long long, int> m_edge_levels;
   int m_max_level;
+  std::vector<int> m_grid;  // the current face's grid vertices, (n + 1)^2, -1 = not made yet
   std::unordered_map<VertexKey, int, VertexKeyHash> m_shared;
 };
 
@@ -137,7 +224,7 @@ ApparentMesh build_apparent_mesh(const SceneView& view, const Shader& shader,
   const int top = levels.empty() ? 0 : *std::max_element(levels.begin(), levels.end());
   ApparentMesh out;
   out.camera_axes = camera != nullptr;
-  MeshBuilder builder(mesh, out, top);
+  MeshBuilder builder(mesh, out, levels, top);
   for (int f = 0; f < mesh.face_count(); ++f) builder.add_face(f, levels[f]);
 
   const size_t n = out.vertex_patch.size();

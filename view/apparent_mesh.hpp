@@ -27,9 +27,10 @@ struct ApparentMeshOptions {
 /// observation event. With a camera, axes are the camera's: x = right, y = up, z = -forward
 /// (the OpenGL / ParaView convention: a camera at the origin looking down -z with up +y shows
 /// the picture); without one, the axes of the pure boost from S.
-/// Vertices on shared edges of patches of the same material are shared; where neighbouring
-/// patches are split to different levels the finer one has T-junctions there (gaps of order
-/// r (angle)^2 / 8, below a thousandth of a pixel at the default angle).
+/// Vertices on shared edges of patches of the same material are shared (patches of different
+/// materials have their own copies, at the same places, since their colours differ). Where
+/// neighbouring patches are split to different levels, the coarser one fans its boundary
+/// triangles to the finer edge's points: no T-junctions, so the mesh has no cracks.
 struct ApparentMesh {
   std::vector<Eigen::Vector3d> positions;
   std::vector<std::array<int, 3>> triangles;

@@ -43,7 +43,8 @@ void ObservedRadiance::check_range(double doppler) const {
       << doppler << " (" << to_string(m_mode) << " mode) needs scene wavelengths " << lo << "-"
       << hi << " nm, but the wavelength grid covers " << m_grid.min_nm() << "-"
       << m_grid.max_nm() << " nm (max_beta_supported = " << m_grid.max_beta_supported()
-      << "); widen the grid (WavelengthGrid::for_max_beta) or enable truncate";
+      << "); solve the scene again with a larger wavelengths.max_beta, or truncate (count the "
+         "missing wavelengths as zero)";
   throw WavelengthRangeError(msg.str());
 }
 
@@ -138,7 +139,7 @@ double ObservedRadiance::spectral(const RayRadiance& ray, double doppler,
           << " needs scene wavelength " << nm << " nm, outside the wavelength grid "
           << m_grid.min_nm() << "-" << m_grid.max_nm()
           << " nm (max_beta_supported = " << m_grid.max_beta_supported()
-          << "); widen the grid or enable truncate";
+          << "); solve the scene again with a larger wavelengths.max_beta, or truncate";
       throw WavelengthRangeError(msg.str());
     }
   }

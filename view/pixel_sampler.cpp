@@ -54,6 +54,9 @@ PixelSampler::PixelSampler(int samples_per_pixel, std::uint64_t seed)
 
 Eigen::Vector2d PixelSampler::offset(std::uint64_t pixel, int sample) const {
   if (sample < 0 || sample >= m_samples) throw std::out_of_range("PixelSampler: sample index");
+  if (m_samples == 1)  // the general formula below with every permutation of one element
+    return {std::min(unit_double(hash_keys(m_seed, pixel, 0, 1)), 1.0 - 0x1.0p-53),
+            std::min(unit_double(hash_keys(m_seed, pixel, 0, 2)), 1.0 - 0x1.0p-53)};
   const auto pattern = static_cast<std::uint32_t>(hash_keys(m_seed, pixel));
   const auto n = static_cast<std::uint32_t>(m_samples);
   const auto m = static_cast<std::uint32_t>(m_columns);

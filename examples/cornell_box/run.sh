@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # The README's first command: install what is missing, build, then solve the Cornell box once and
-# render it for observers at rest and flying into the box at 0.5c and 0.9c. Writes out/cornell_box/.
+# render it for observers at rest and flying into the box at 0.5c and 0.9c, with fields for
+# ParaView and a short fly-through. Writes out/cornell_box/.
+# Usage: bash examples/cornell_box/run.sh [--images]   (--images also re-renders the small PNGs
+# committed in examples/cornell_box/images/).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 here=$root/examples/cornell_box
@@ -34,4 +37,26 @@ done
 "$relrad" view "$out/cornell_box_blackbody.vtp" "${pose[@]}" --beta 0,0,0.9 --size 64x64 \
   -o "$out/fields_beta0.9.exr" --fields "$out/fields_beta0.9.vtp"
 "$relrad" view "$out/cornell_box_blackbody.vtp" "${camera[@]}" -o "$out/blackbody_rest.png"
+# A short fly-through: from rest, accelerating into the box up to 0.9c (examples/cornell_box/
+# fly_in.json), 48 frames with their fields for ParaView's time slider, and an mp4 (ffmpeg).
+# One exposure for all frames, 1/30 of the rest view's automatic one (4.65e-3 per cd m^-2), with
+# a filmic curve: the searchlight brightens the box about 300x by the end (D^-4 at the centre).
+# Rendered afresh each time: relrad fly refuses to mix frames of an earlier solution into it.
+rm -rf "$out/fly_in"
+"$relrad" fly "$out/cornell_box_blackbody.vtp" "$here/fly_in.json" -o "$out/fly_in" \
+  --fov 39.3 --size 256x256 --tone filmic --exposure 1.5e-4 --fields --mp4 --fps 12
+if [[ ${1:-} == --images ]]; then
+  small=(--size 256x256 --spp 4 -q)
+  mkdir -p "$here/images"
+  "$relrad" view "$out/cornell_box.vtp" "${pose[@]}" "${small[@]}" -o "$here/images/rest.png"
+  for beta in 0.5 0.9; do
+    "$relrad" view "$out/cornell_box_blackbody.vtp" "${pose[@]}" "${small[@]}" --beta 0,0,$beta \
+      -o "$here/images/blackbody_beta$beta.png"
+    "$relrad" view "$out/cornell_box_blackbody.vtp" "${pose[@]}" "${small[@]}" --beta 0,0,$beta \
+      --auto-exposure self -o "$here/images/blackbody_beta${beta}_own_exposure.png"
+  done
+  "$relrad" view "$out/cornell_box_blackbody.vtp" "${pose[@]}" "${small[@]}" \
+    -o "$here/images/blackbody_rest.png"
+  cp "$out/fly_in/frame_000024.png" "$here/images/fly_in_frame24.png"
+fi
 echo "relrad: Cornell box results in $out"

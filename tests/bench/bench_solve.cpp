@@ -1,31 +1,57 @@
-// Benchmark (prints figures, not a test): Cornell-like box, 64 bins.
-//  1. Accuracy: RMS difference of rest-frame luminance over the mean, at fixed surface points (vertex
-//     reconstruction interpolated, what a view shows) against a much finer reference solve, for
-//     a uniform 10k-patch solve at the default threshold and for faster settings.
-//  2. Scaling: rays/s of the visibility phase vs raw Embree on the same kind of rays, links,
-//     time and peak memory at ~1k, ~10k, ~100k patches.
-// Usage: bench_solve [max_patches=100000] [threads=0] [epsilon=0.05] [reference_patches=40000]
-#include <algorithm>
+// Benchmark (prints figures, not a test): the Cornell box example (examples/cornell_box,
+// measured spectra, 64 bins) at several patch counts.
+//  1. Accuracy: relative L2 error of rest-frame luminance, area-weighted,
+//       e = sqrt( sum_k A_k (L(x_k) - L_ref,k)^2 / sum_k A_k L_ref,k^2 ),
+//     over the patches k of a much finer reference solve (centroid x_k, area A_k), L(x_k) the
+//     reflected luminance (cd m^-2) of the solution's patch under x_k (the lamp's emission is
+//     exact in every solution and left out). For a uniform 10k-patch solve at the default
+//     settings and for the settings under test.
+//  2. Scaling: time per phase, links, rays, rays/s of the visibility phase against raw Embree
+//     on rays of the same kind measured in the same run, peak memory and energy balance at
+//     ~1k, ~10k, ~100k patches.
+// Usage: bench_solve [max_patches=100000] [threads=0] [epsilon=default] [reference_patches=40000]
+//                    [shadow_rays=default]
+// Peak memory is the process's high-water mark (VmHWM): it only grows, so a row shows the peak of
+// the largest solve so far; the reference (if any) runs last for that reason.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
+#include <algorithm>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "io/scene_reader.hpp"
 #include "mesh/ray_engine.hpp"
 #include "radiosity/cie.hpp"
-#include "../radiosity/solver_scenes.hpp"
+#include "radiosity/solver.hpp"
 
 using namespace relrad;
 
 namespace {
 
-// Raw Embree throughput on segments of the same kind as the solver's: between random points of
-// random patch pairs, with the two end patches ignored, 16-wide packets, rays/s.
+Scene cornell(int patches) {
+  const std::string dir = RELRAD_SOURCE_DIR "/examples/cornell_box/";
+  std::ifstream in(dir + "cornell_box.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string t = text.str();
+  const std::string key = "\"patch_count\": 10000";
+  const auto k = t.find(key);
+  if (k != std::string::npos) t.replace(k, key.size(), "\"patch_count\": " + std::to_string(patches));
+  Diagnostics diagnostics;
+  return load_scene_text(t, "cornell_box.json", dir, diagnostics);
+}
+
+// Raw Embree throughput on segments of the solver's kind: between random points of random patch
+// pairs that face each other, end patches ignored, in blocks of 1024 through
+// RayEngine::occluded (rtcOccluded16), rays/s.
 double raw_occlusion_rate(const PatchMesh& mesh, int threads) {
   const RayEngine engine(mesh);
   std::mt19937 rng(1);
@@ -34,7 +60,11 @@ double raw_occlusion_rate(const PatchMesh& mesh, int threads) {
   std::vector<std::vector<Ray>> rays(batches, std::vector<Ray>(batch));
   for (auto& b : rays)
     for (Ray& r : b) {
-      const int i = face(rng), j = face(rng);
+      int i, j;
+      do {
+        i = face(rng), j = face(rng);
+      } while (mesh.normal(i).dot(mesh.centroid(j) - mesh.centroid(i)) <= 0.0 ||
+               mesh.normal(j).dot(mesh.centroid(i) - mesh.centroid(j)) <= 0.0);
       r.origin = mesh.centroid(i).cast<float>();
       r.direction = (mesh.centroid(j) - mesh.centroid(i)).cast<float>();
       r.t_near = 1e-4f;
@@ -53,80 +83,71 @@ double raw_occlusion_rate(const PatchMesh& mesh, int threads) {
   return static_cast<double>(batch) * batches / s;
 }
 
-double edge_for(int patches) { return edge_for_patch_count(6.9, patches); }  // box ~6.9 m^2
-
 struct Probe {
   Eigen::Vector3d p, n;
+  double area, luminance;
 };
 
-// Probe points: centroids of an independent ~20k-patch mesh of the box, light excluded.
-std::vector<Probe> make_probes() {
-  const Scene s = test::cornell_scene(edge_for(20000), 1);
+Eigen::VectorXd ybar(const WavelengthGrid& g) {
+  Eigen::VectorXd y(g.bins());
+  for (int b = 0; b < g.bins(); ++b)
+    y[b] = cie_cumulative(g.upper_nm(b))[1] - cie_cumulative(g.lower_nm(b))[1];
+  return y;
+}
+
+// Reflected rest-frame luminance of patch f, cd m^-2.
+double patch_luminance(const Solution& s, const Eigen::VectorXd& y, int f) {
+  return luminous_efficacy * s.reflected.row(f).cast<double>().dot(y) / std::numbers::pi;
+}
+
+std::vector<Probe> probes_of(const Solution& s) {
+  const Eigen::VectorXd y = ybar(s.scene.grid);
   std::vector<Probe> out;
-  for (int f = 0; f < s.mesh.face_count(); ++f)
-    if (s.mesh.surface(f) != 5) out.push_back({s.mesh.centroid(f), s.mesh.normal(f)});
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f)
+    out.push_back({s.scene.mesh.centroid(f), s.scene.mesh.normal(f), s.scene.mesh.area(f),
+                   patch_luminance(s, y, f)});
   return out;
 }
 
-// Rest-frame luminance (cd m^-2) at each probe: the solution's vertex reconstruction
-// interpolated on the face under the probe, plus emission; NaN where no face is found.
-std::vector<double> probe_luminance(const Solution& s, const std::vector<Probe>& probes) {
-  const PatchMesh& m = s.scene.mesh;
-  const WavelengthGrid& g = s.scene.grid;
-  Eigen::VectorXd ybar(g.bins());
-  for (int b = 0; b < g.bins(); ++b)
-    ybar[b] = cie_cumulative(g.upper_nm(b))[1] - cie_cumulative(g.lower_nm(b))[1];
-  const RayEngine engine(m);
-  std::vector<double> out(probes.size());
+// The relative L2 error above; probes whose patch is not found (none expected) are skipped.
+double relative_error(const Solution& s, const std::vector<Probe>& probes) {
+  const Eigen::VectorXd y = ybar(s.scene.grid);
+  const RayEngine engine(s.scene.mesh);
+  std::vector<double> value(probes.size());
   tbb::parallel_for(std::size_t(0), probes.size(), [&](std::size_t k) {
     Ray r;
     r.origin = (probes[k].p + 1e-4 * probes[k].n).cast<float>();
     r.direction = (-probes[k].n).cast<float>();
     r.t_far = 2e-4f;
     const Hit h = engine.closest_hit(r);
-    if (h.face < 0) {
-      out[k] = std::nan("");
-      return;
-    }
-    const auto t = m.triangle(h.face);
-    Eigen::VectorXd v = (1.0 - h.u - h.v) * s.vertex_reflected.row(t[0]).cast<double>() +
-                        h.u * s.vertex_reflected.row(t[1]).cast<double>() +
-                        h.v * s.vertex_reflected.row(t[2]).cast<double>();
-    v += s.emitted.row(h.face).cast<double>().transpose();
-    out[k] = luminous_efficacy * v.dot(ybar) / std::numbers::pi;
+    value[k] = h.face < 0 ? std::nan("") : patch_luminance(s, y, h.face);
   });
-  return out;
+  double num = 0.0, den = 0.0;
+  for (std::size_t k = 0; k < probes.size(); ++k) {
+    if (!std::isfinite(value[k])) continue;
+    const double d = value[k] - probes[k].luminance;
+    num += probes[k].area * d * d;
+    den += probes[k].area * probes[k].luminance * probes[k].luminance;
+  }
+  return std::sqrt(num / den);
 }
 
-// RMS of the luminance difference over the probes, relative to the mean reference luminance
-// (an image-style normalised RMS: dark corners count by their absolute error, not blown up).
-double rms_relative(const std::vector<double>& x, const std::vector<double>& ref) {
-  double sum = 0.0, mean = 0.0;
-  int n = 0;
-  for (std::size_t k = 0; k < x.size(); ++k)
-    if (std::isfinite(x[k]) && std::isfinite(ref[k])) {
-      sum += (x[k] - ref[k]) * (x[k] - ref[k]);
-      mean += ref[k];
-      ++n;
-    }
-  return n ? std::sqrt(sum / n) / (mean / n) : std::nan("");
-}
-
-Solution run(int patches, int threads, double epsilon) {
+Solution run(int patches, int threads, double epsilon, int shadow_rays) {
   SolverOptions opt;
   opt.threads = threads;
   if (epsilon > 0.0) opt.refine_epsilon = epsilon;
-  return solve_radiosity(test::cornell_scene(edge_for(patches), 64), opt);
+  if (shadow_rays > 0) opt.shadow_rays = shadow_rays;
+  return solve_radiosity(cornell(patches), opt);
 }
 
-void print_row(const Solution& s, int threads, const char* label, double error) {
+void print_row(const Solution& s, int threads, const char* label) {
   const SolverReport& r = s.report;
   const double raw = raw_occlusion_rate(s.scene.mesh, threads);
-  std::printf("%-10s %8d %10lld %11lld %8.2f %8.2f %7.2f %7.2f %7.2f %7.0f %5d %8.4f\n", label,
-              s.scene.mesh.face_count(), r.links, r.rays, r.rays / r.visibility_seconds / 1e6,
-              raw / 1e6, r.form_factor_seconds, r.solve_seconds, r.total_seconds,
-              r.peak_memory_mb, r.iterations, error);
-  std::printf("  energy (absorbed + escaped) / emitted = %.5f  (%g + %g of %g)\n", (r.absorbed_w + r.escaped_w) / r.emitted_w, r.absorbed_w, r.escaped_w, r.emitted_w);
+  const double vis = r.rays / std::max(r.visibility_seconds, 1e-9);
+  std::printf("%-10s %8d %10lld %11lld %7.2f %7.2f %7.2f %7.2f %8.2f %8.2f %5.2f %7.0f %5d %8.5f\n",
+              label, s.scene.mesh.face_count(), r.links, r.rays, r.form_factor_seconds,
+              r.visibility_seconds, r.solve_seconds, r.total_seconds, vis / 1e6, raw / 1e6,
+              vis / raw, r.peak_memory_mb, r.iterations, (r.absorbed_w + r.escaped_w) / r.emitted_w);
   std::fflush(stdout);
 }
 
@@ -135,34 +156,44 @@ void print_row(const Solution& s, int threads, const char* label, double error) 
 int main(int argc, char** argv) {
   const int max_patches = argc > 1 ? std::atoi(argv[1]) : 100000;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 0;
-  const double fast_epsilon = argc > 3 ? std::atof(argv[3]) : 0.05;
+  const double epsilon = argc > 3 ? std::atof(argv[3]) : 0.0;
   const int reference_patches = argc > 4 ? std::atoi(argv[4]) : 40000;
-  std::printf("%-10s %8s %10s %11s %8s %8s %7s %7s %7s %7s %5s %8s\n", "run", "patches",
-              "links", "rays", "vis Mr/s", "raw Mr/s", "ff s", "solve s", "total s", "peak MB",
-              "iters", "rms err");
-  const std::vector<Probe> probes = make_probes();
-  std::vector<double> ref;
-  if (reference_patches > 0) {
-    const Solution r = run(reference_patches, threads, 0.0);
-    ref = probe_luminance(r, probes);
-    print_row(r, threads, "reference", 0.0);
-  }
-  const auto error = [&](const Solution& s) {
-    return ref.empty() ? std::nan("") : rms_relative(probe_luminance(s, probes), ref);
-  };
-  if (max_patches >= 10000) {
-    const Solution u = run(10000, threads, 0.0);
-    print_row(u, threads, "uniform10k", error(u));
-  }
+  const int shadow_rays = argc > 5 ? std::atoi(argv[5]) : 0;
+  const SolverOptions defaults;
+  std::printf("settings: refine_epsilon %g, shadow_rays %d, refine_passes %d (default: %g, %d, %d)\n",
+              epsilon > 0 ? epsilon : defaults.refine_epsilon,
+              shadow_rays > 0 ? shadow_rays : defaults.shadow_rays, defaults.refine_passes,
+              defaults.refine_epsilon, defaults.shadow_rays, defaults.refine_passes);
+  std::printf("%-10s %8s %10s %11s %7s %7s %7s %7s %8s %8s %5s %7s %5s %8s\n", "run", "patches",
+              "links", "rays", "links s", "vis s", "solve s", "total s", "vis Mr/s", "raw Mr/s",
+              "ratio", "peak MB", "iters", "energy");
+  std::vector<Solution> kept;
   for (int target : {1000, 10000, 100000}) {
     if (target > max_patches) break;
-    const Solution s = run(target, threads, fast_epsilon);
-    print_row(s, threads, "fast", target <= 20000 ? error(s) : std::nan(""));
+    Solution s = run(target, threads, epsilon, shadow_rays);
+    print_row(s, threads, "scaling");
+    if (target <= 10000 && reference_patches > 0) kept.push_back(std::move(s));
   }
-  std::printf("vis Mr/s: shadow rays / time of the ray casting phase; raw Mr/s: RayEngine::occluded\n"
-              "(Embree rtcOccluded16) on random patch-to-patch segments of the same mesh.\n"
-              "rms err: RMS difference of rest-frame luminance / mean luminance, at %zu surface points\n"
-              "(vertex reconstruction) against the reference solve (%d patches, default epsilon).\n"
-              "fast: refine_epsilon %.3g; uniform10k and reference: default refine_epsilon.\n",
-              probes.size(), reference_patches, fast_epsilon);
+  if (reference_patches > 0) {
+    // The uniform 10k-patch solve at the default settings: the accuracy to reach.
+    kept.push_back(run(10000, threads, 0.0, 0));
+    // Reference: 4x the patches, 5/3 finer threshold, twice the shadow rays of the default.
+    SolverOptions ref_opt;
+    ref_opt.threads = threads;
+    ref_opt.refine_epsilon = defaults.refine_epsilon * 0.6;
+    ref_opt.shadow_rays = 2 * defaults.shadow_rays;
+    const Solution ref = solve_radiosity(cornell(reference_patches), ref_opt);
+    print_row(ref, threads, "reference");
+    const std::vector<Probe> probes = probes_of(ref);
+    for (std::size_t k = 0; k < kept.size(); ++k)
+      std::printf("accuracy: %s %d patches: relative L2 luminance error %.4f (total %.2f s)\n",
+                  k + 1 == kept.size() ? "uniform10k/default" : "scaling run",
+                  kept[k].scene.mesh.face_count(), relative_error(kept[k], probes),
+                  kept[k].report.total_seconds);
+  }
+  std::printf(
+      "links s: link refinement + form factors + visibility; vis s: the shadow-ray casting alone;\n"
+      "vis Mr/s: shadow rays / vis s; raw Mr/s: RayEngine::occluded (rtcOccluded16, end patches\n"
+      "ignored) on random facing patch-to-patch segments of the same mesh, same thread count;\n"
+      "ratio = vis / raw (issue 3 asks >= 0.5). energy: (absorbed + escaped) / emitted.\n");
 }

@@ -17,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "test_robust_support.hpp"
 #include "view/aberration.hpp"
 #include "view/lorentz.hpp"
 
@@ -26,23 +27,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using robust::CliRun;
+using robust::read_bytes;
 
-CliRun shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-CliRun relrad(const std::string& arguments) {
-  return shell(std::string(RELRAD_BINARY) + " " + arguments);
-}
+CliRun shell(const std::string& command) { return robust::run_command(command); }
+CliRun relrad(const std::string& arguments) { return robust::run_relrad(arguments); }
 
 json read_vtk(const fs::path& file) {
   const CliRun r =
@@ -52,11 +41,6 @@ json read_vtk(const fs::path& file) {
 }
 
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
-
-std::string read_bytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 /// Every file of a folder and its bytes.
 std::map<std::string, std::string> folder(const fs::path& dir) {
@@ -241,6 +225,50 @@ TEST_F(FlyCli, KilledRunResumesAndEndsIdentical) {
   EXPECT_EQ(a.size(), 300u * 2 + 1);
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [name, bytes] : a) EXPECT_TRUE(b.count(name) && b.at(name) == bytes) << name;
+}
+
+TEST_F(FlyCli, RerunWithOtherSettingsRefusesToMixFrames) {
+  const fs::path out = dir / "settings";
+  const std::string run = "fly " + solution() + " " + path() + " -o " + out.string() + " -q";
+  ASSERT_EQ(relrad(run + " --size 16x12 --frames 0:3").exit_code, 0);
+  const std::string first = read_bytes(out / "frame_000001.png");
+  // The same settings resume (other threads and shard bounds do not matter) ...
+  const CliRun same = relrad(run + " --size 16x12 --frames 0:4 --threads 1");
+  ASSERT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_TRUE(read_bytes(out / "frame_000001.png") == first);
+  // ... other settings stop before writing anything, naming the frames that do not match.
+  for (const std::string other : {" --size 16x12 --spp 2", " --size 16x10", " --size 16x12 --mode doppler"}) {
+    const CliRun r = relrad(run + other + " --frames 0:4");
+    EXPECT_EQ(r.exit_code, 1) << other << "\n" << r.output;
+    EXPECT_NE(r.output.find("frame_000000.json"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("another solution, path or options"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out / "frame_000004.png")) << other;
+  }
+  EXPECT_TRUE(read_bytes(out / "frame_000001.png") == first);
+}
+
+TEST_F(FlyCli, Mp4HoldsEveryFrameWhenFfmpegIsInstalled) {
+  if (shell("command -v ffmpeg && command -v ffprobe").exit_code != 0)
+    GTEST_SKIP() << "ffmpeg is not installed (.ci/setup installs it)";
+  const fs::path out = dir / "movie";
+  const CliRun r = relrad("fly " + solution() + " " + path() + " -o " + out.string() +
+                          " --size 18x12 --mp4 --fps 10 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(out / "fly.mp4")) << r.output;
+  // The container must hold the 30 frames at the requested size and rate.
+  const CliRun probe = shell(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=width,height,nb_read_frames,r_frame_rate,codec_name -of json " +
+      (out / "fly.mp4").string());
+  ASSERT_EQ(probe.exit_code, 0) << probe.output;
+  const json stream = json::parse(probe.output)["streams"][0];
+  EXPECT_EQ(stream["codec_name"], "h264");
+  EXPECT_EQ(stream["width"], 18);
+  EXPECT_EQ(stream["height"], 12);
+  EXPECT_EQ(stream["nb_read_frames"], "30");
+  EXPECT_EQ(stream["r_frame_rate"], "10/1");
+  for (const auto& e : fs::directory_iterator(out))  // no temporary left behind
+    EXPECT_EQ(e.path().filename().string().find("relrad-tmp"), std::string::npos) << e.path();
 }
 
 TEST_F(FlyCli, FasterThanLightKeyframeIsAnInputError) {

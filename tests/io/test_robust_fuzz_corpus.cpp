@@ -83,5 +83,53 @@ TEST(FuzzCorpus, UnknownArrayTypeIsCorruptionNotACrash) {
   }
 }
 
+// fuzz_solution: field-data String arrays not matching their appended data (a String array of
+// 1 tuple over 8 NUL bytes) made VTK 9.1's vtkXMLReader::ReadArrayValues overrun a heap buffer
+// (relrad probe/view: SIGSEGV). check_solution_file now counts each String array's values.
+TEST(FuzzCorpus, StringArrayMismatchIsAnInputErrorNotACrash) {
+  const fs::path file = corpus / "solution/regression-string-array-overflow.vtp";
+  try {
+    read_solution(file);
+    FAIL() << "read without error";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("does not hold the 1 values it declares"), std::string::npos) << message;
+  }
+}
+
+// The good seed with one declared count changed (same length, so every offset stays valid):
+// each array's appended data must hold exactly the values its element declares.
+void expect_count_mismatch(const std::string& from, const std::string& to, const std::string& array) {
+  const TempFolder folder("fuzz-count");
+  std::string bytes = read_bytes(corpus / "solution/sphere_40_patches.vtp");
+  const std::size_t at = bytes.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  ASSERT_EQ(from.size(), to.size());
+  bytes.replace(at, from.size(), to);
+  const fs::path file = folder.path / "tampered.vtp";
+  write_bytes(file, bytes);
+  try {
+    read_solution(file);
+    FAIL() << "read without error: " << to;
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("\"" + array + "\" does not hold"), std::string::npos) << message;
+  }
+}
+
+TEST(FuzzCorpus, DeclaredCountsMustMatchAppendedData) {
+  // A String array declaring one value more than its NUL-terminated values.
+  expect_count_mismatch("Name=\"units\" NumberOfTuples=\"24\"", "Name=\"units\" NumberOfTuples=\"25\"", "units");
+  // One value fewer than stored: VTK would read it silently, relrad refuses the mismatch.
+  expect_count_mismatch("Name=\"units\" NumberOfTuples=\"24\"", "Name=\"units\" NumberOfTuples=\"23\"", "units");
+  // A Float64 field array (5 stored values).
+  expect_count_mismatch("Name=\"bin_edges_nm\" NumberOfTuples=\"5\"", "Name=\"bin_edges_nm\" NumberOfTuples=\"6\"",
+                        "bin_edges_nm");
+  // Cell data sized from <Piece NumberOfPolys>: 20 cells stored.
+  expect_count_mismatch("NumberOfPolys=\"20\"", "NumberOfPolys=\"21\"", "radiosity");
+}
+
 }  // namespace
 }  // namespace relrad

@@ -1,4 +1,5 @@
-// Shared by the test_robust_*.cpp and test_bad_input_catalogue.cpp tests: running the relrad
+// Shared by the io tests that run the CLI (test_robust_*.cpp, test_bad_input_catalogue.cpp,
+// test_view_cli.cpp, test_fly_cli.cpp): running the relrad
 // binary as a user does, scratch folders, and snapshots of a folder's files to prove that a
 // failed command left its inputs untouched and wrote nothing (no output, no temporary).
 #pragma once
@@ -24,15 +25,19 @@ struct CliRun {
   std::string output;  ///< stdout and stderr
 };
 
-/// Run `relrad arguments` through the shell with env ("NAME=value ...") prefixed.
-inline CliRun run_relrad(const std::string& arguments, const std::string& env = "") {
-  const std::string command = env + " " + RELRAD_BINARY + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
+/// Run a shell command line, capturing stdout and stderr together.
+inline CliRun run_command(const std::string& command_line) {
+  FILE* pipe = popen((command_line + " 2>&1").c_str(), "r");
   std::string output;
   std::array<char, 4096> buffer;
   while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+/// Run `relrad arguments` through the shell with env ("NAME=value ...") prefixed.
+inline CliRun run_relrad(const std::string& arguments, const std::string& env = "") {
+  return run_command(env + " " + RELRAD_BINARY + " " + arguments);
 }
 
 inline std::string read_bytes(const fs::path& file) {

@@ -14,26 +14,15 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "test_robust_support.hpp"
+
 namespace relrad {
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using robust::CliRun;
+using robust::run_command;
 
-CliRun run_command(const std::string& command_line) {
-  FILE* pipe = popen((command_line + " 2>&1").c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-CliRun relrad(const std::string& arguments) {
-  return run_command(std::string(RELRAD_BINARY) + " " + arguments);
-}
+CliRun relrad(const std::string& arguments) { return robust::run_relrad(arguments); }
 
 /// A closed glowing sphere (uniform emission 1 W m^-2 sr^-1 nm^-1, reflectance 0.5), small
 /// enough to solve in a moment, on a grid for observers up to 0.9c; solved once per suite.
@@ -84,8 +73,8 @@ TEST_F(ViewCli, ExrHasChannelsAndMetadata) {
   EXPECT_NE(info.output.find("32 x   24, 9 channel, float openexr"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("channel list: R, G, B, X, Y, Z, L, spectral.450nm, spectral.550.5nm"),
             std::string::npos) << info.output;
-  for (const char* attribute : {"relrad:observer:beta: \"0.5,0.20000000000000001,0\"",
-                                "relrad:observer:position_m: \"0.10000000000000001,0,0\"",
+  for (const char* attribute : {"relrad:observer:beta: \"0.5,0.2,0.0\"",
+                                "relrad:observer:position_m: \"0.1,0.0,0.0\"",
                                 "relrad:mode: \"full\"", "relrad:units:XYZ", "cd m^-2",
                                 "relrad:units:L", "W m^-2 sr^-1", "relrad:units:spectral",
                                 "W m^-2 sr^-1 nm^-1", "relrad:solution"})
@@ -127,6 +116,35 @@ TEST_F(ViewCli, ProbePrintsJsonWithDopplerFactor) {
   EXPECT_EQ(j.at("direction_scene").size(), 3u);
 }
 
+TEST_F(ViewCli, ProbeLookAtSeesTheScenePointWhereAberrationPutsIt) {
+  // A point on the sphere (radius 1 m), probed by --look-at from a moving observer: the ray
+  // must end at that point, and the observer-frame direction is the aberrated scene direction.
+  const Eigen::Vector3d eye(0.0, 0.2, 0.0), beta(0.6, 0.0, 0.3);
+  const Eigen::Vector3d point = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  const CliRun probe = relrad("probe " + solution() + " --position 0,0.2,0 --beta 0.6,0,0.3" +
+                              " --look-at " + std::to_string(point.x()) + "," +
+                              std::to_string(point.y()) + "," + std::to_string(point.z()));
+  ASSERT_EQ(probe.exit_code, 0) << probe.output;
+  const nlohmann::json j = nlohmann::json::parse(probe.output);
+  auto vec = [](const nlohmann::json& a) { return Eigen::Vector3d(a[0], a[1], a[2]); };
+  const Eigen::Vector3d d_scene = (point - eye).normalized();
+  // 1e-5: the point is given to 6 decimals on the command line.
+  EXPECT_LT((vec(j.at("direction_scene")) - d_scene).norm(), 1e-5);
+  // Patches are flat facets of the sphere (300 patches: ~0.2 m), so the hit lies inside the
+  // sphere by at most the sagitta of a facet, a few mm; 0.02 m bounds it.
+  EXPECT_LT((vec(j.at("hit").at("point_m")) - point).norm(), 0.02);
+  const Eigen::Vector3d d_observer = vec(j.at("direction_observer"));
+  EXPECT_GT((d_observer - d_scene).norm(), 0.1);  // aberration moved it
+  const double gamma = 1.0 / std::sqrt(1.0 - beta.squaredNorm());
+  EXPECT_NEAR(j.at("doppler").get<double>(), gamma * (1.0 - beta.dot(d_observer)), 1e-12);
+  const CliRun both =
+      relrad("probe " + solution() + " --direction 1,0,0 --look-at 0,0,1 --position 0,0,0");
+  EXPECT_EQ(both.exit_code, 2) << both.output;
+  const CliRun neither = relrad("probe " + solution() + " --position 0,0,0");
+  EXPECT_EQ(neither.exit_code, 2) << neither.output;
+  EXPECT_NE(neither.output.find("--look-at"), std::string::npos) << neither.output;
+}
+
 TEST_F(ViewCli, BadObserverIsAUsageError) {
   const std::string out = " -q -o " + file("bad.exr");
   struct Case {
@@ -153,6 +171,16 @@ TEST_F(ViewCli, MissingSolutionIsAnInputError) {
   EXPECT_NE(view.output.find("no_such_solution.vtp"), std::string::npos) << view.output;
   const CliRun probe = relrad("probe " + missing + " --direction 1,0,0");
   EXPECT_EQ(probe.exit_code, 1) << probe.output;
+  std::ofstream(dir / "path.json") << R"({"format_version": 1,
+    "worldline": {"type": "uniform", "start_m": [0, 0, 0], "beta": [0, 0, 0.5]},
+    "frames": {"count": 2, "duration_s": 1e-9}})";
+  const CliRun fly = relrad("fly " + missing + " " + file("path.json") + " -q -o " + file("fly"));
+  EXPECT_EQ(fly.exit_code, 1) << fly.output;
+  EXPECT_NE(fly.output.find("no_such_solution.vtp"), std::string::npos) << fly.output;
+  const CliRun no_path = relrad("fly " + solution() + " " + file("no_path.json") + " -q -o " +
+                                file("fly"));
+  EXPECT_EQ(no_path.exit_code, 1) << no_path.output;
+  EXPECT_NE(no_path.output.find("no_path.json"), std::string::npos) << no_path.output;
 }
 
 }  // namespace

@@ -46,5 +46,32 @@ TEST(Energy, CornellBoxOpenFront) {
   EXPECT_NEAR(r.absorbed_w + r.escaped_w, r.emitted_w, kTolerance * r.emitted_w);
 }
 
+// A closed box with a lamp hung 1 cm below the ceiling and an occluding block: at a coarse
+// refinement threshold most transport runs over cluster links. A cluster that mixed the lamp
+// with the ceiling around and above it (which sees only the lamp's back) carried the lamp's
+// power with the cluster's mean form factor and lost 20-30 % of it; the power landing on the
+// lamp's back must be booked as absorbed, not lost.
+TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
+  using V = Eigen::Vector3d;
+  std::vector<Surface> s;
+  s.push_back(test::surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, 0.1, "room"));
+  s.push_back(test::surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1,
+                            0.05, "lamp"));
+  s.push_back(test::surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, 0.1,
+                            "block"));
+  const Scene scene =
+      test::make_scene(std::move(s), {test::material(0.7), test::material(0.0, 20.0)}, 4);
+  for (double epsilon : {0.005, 0.05, 0.2}) {
+    SolverOptions opt;
+    opt.refine_epsilon = epsilon;
+    opt.escape_rays = 64;
+    const SolverReport r = solve_radiosity(scene, opt).report;
+    EXPECT_EQ(r.stop_reason, "converged");
+    EXPECT_EQ(r.escaped_w, 0.0);  // closed
+    EXPECT_GT(r.absorbed_back_w, 0.0);  // the ceiling sees the lamp's back
+    EXPECT_NEAR(r.absorbed_w, r.emitted_w, kTolerance * r.emitted_w) << "epsilon " << epsilon;
+  }
+}
+
 }  // namespace
 }  // namespace relrad

@@ -163,6 +163,43 @@ TEST(ApparentMesh, SharedSubVerticesMakeAWatertightMesh) {
             2);
 }
 
+/// Number of triangles on each undirected edge.
+std::map<std::pair<int, int>, int> edge_uses(const ApparentMesh& mesh) {
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e)
+      ++edges[{std::min(t[e], t[(e + 1) % 3]), std::max(t[e], t[(e + 1) % 3])}];
+  return edges;
+}
+
+TEST(ApparentMesh, MixedLevelsStayWatertight) {
+  // At 4 degrees, forward patches (seen smaller at 0.5c) get lower levels than backward ones,
+  // so neighbours differ: without conforming fans the finer side's edge points are
+  // T-junctions, edges used once, and cracks once the edges curve.
+  const SphereView s;
+  ApparentMeshOptions options;
+  options.max_edge_angle_deg = 4.0;
+  const ApparentMesh mesh =
+      build_apparent_mesh(s.view, s.shader, s.camera.frame(), nullptr, options);
+  const std::set<int> levels(mesh.triangle_level.begin(), mesh.triangle_level.end());
+  ASSERT_GT(levels.size(), 1u);
+  const auto edges = edge_uses(mesh);
+  for (const auto& [edge, count] : edges) ASSERT_EQ(count, 2) << edge.first << "-" << edge.second;
+  EXPECT_EQ(static_cast<long>(mesh.positions.size()) - static_cast<long>(edges.size()) +
+                static_cast<long>(mesh.triangles.size()),
+            2);
+  // Every triangle keeps the orientation of its patch, with an area well above rounding.
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    const Eigen::Vector3d& a = mesh.scene_position_m[t[0]];
+    const Eigen::Vector3d n =
+        (mesh.scene_position_m[t[1]] - a).cross(mesh.scene_position_m[t[2]] - a);
+    // 1e-9 m^2: far above rounding of 1 m coordinates, far below the smallest piece
+    // (a 0.5 m patch split 2^6 a side has pieces of ~3e-5 m^2).
+    EXPECT_GT(n.dot(s.view.mesh().normal(mesh.triangle_patch[i])), 1e-9) << i;
+  }
+}
+
 TEST(ApparentMesh, SubdivisionMeetsTheAngle) {
   const SphereView s;
   ApparentMeshOptions options;

@@ -1,0 +1,158 @@
+// The link hierarchy's building blocks: the oracle's facing classes and form-factor bound
+// (computed from cone sums without inverse trigonometry) against brute force over the patches,
+// and the reuse of an earlier build's pairs, which must not change a single link.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "mesh/ray_engine.hpp"
+#include "radiosity/cluster_tree.hpp"
+#include "radiosity/form_factor.hpp"
+#include "radiosity/hierarchy.hpp"
+#include "radiosity/link_oracle.hpp"
+#include "solver_scenes.hpp"
+
+namespace relrad {
+namespace {
+
+// A closed room with an occluding block and a lamp: flat and non-flat clusters, facing, back
+// and mixed pairs, and shadows.
+Scene room() {
+  using V = Eigen::Vector3d;
+  std::vector<Surface> s;
+  s.push_back(test::surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, 0.2, "room"));
+  s.push_back(test::surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1,
+                            0.1, "lamp"));
+  s.push_back(test::surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, 0.15,
+                            "block"));
+  return test::make_scene(std::move(s), {test::material(0.7), test::material(0.0, 20.0)}, 4);
+}
+
+struct Tree {
+  explicit Tree(const PatchMesh& mesh)
+      : emission(mesh.face_count(), 0.0), rho(mesh.face_count(), 0.7) {
+    for (int f = 0; f < mesh.face_count(); ++f)
+      if (mesh.material(f) == 1) emission[f] = 20.0;
+    tree = std::make_unique<ClusterTree>(mesh, emission, rho);
+  }
+  std::vector<double> emission, rho;
+  std::unique_ptr<ClusterTree> tree;
+};
+
+// The patches of node n.
+std::vector<int> patches(const ClusterTree& tree, int n) {
+  const ClusterNode& node = tree.node(n);
+  return {tree.order().begin() + node.first, tree.order().begin() + node.first + node.count};
+}
+
+// Signed distances of y's corners from the planes of x's patches, m: the extremes over all
+// (patch of x, corner of y).
+std::pair<double, double> plane_range(const PatchMesh& mesh, const std::vector<int>& x,
+                                      const std::vector<int>& y) {
+  double lo = 1e300, hi = -1e300;
+  for (int i : x)
+    for (int j : y)
+      for (int v : mesh.triangle(j)) {
+        const double s = mesh.normal(i).dot(mesh.point(v) - mesh.centroid(i));
+        lo = std::min(lo, s);
+        hi = std::max(hi, s);
+      }
+  return {lo, hi};
+}
+
+// Deterministic sample of node pairs, every pair of the first levels and strided deeper ones.
+std::vector<std::pair<int, int>> node_pairs(const ClusterTree& tree) {
+  std::vector<std::pair<int, int>> out;
+  const int n = tree.node_count();
+  for (int a = 1; a < n; a += 7)
+    for (int b = a + 1; b < n; b += 13) out.push_back({a, b});
+  return out;
+}
+
+TEST(LinkOracle, FacingAgreesWithEveryPatchPlane) {
+  const Scene scene = room();
+  const PatchMesh& mesh = scene.mesh;
+  const Tree t(mesh);
+  int front = 0, back = 0;
+  for (const auto& [a, b] : node_pairs(*t.tree)) {
+    const ClusterNode& x = t.tree->node(a);
+    const ClusterNode& y = t.tree->node(b);
+    const Facing f = facing(x, y);
+    if (f == Facing::mixed) continue;
+    const auto [lo, hi] = plane_range(mesh, patches(*t.tree, a), patches(*t.tree, b));
+    // 1e-9 of the room size: corners on a patch's own plane (shared edges) sit at 0.
+    const double tol = 1e-9;
+    if (f == Facing::front) {
+      ++front;
+      EXPECT_GE(lo, -tol) << a << " " << b;
+    } else {
+      ++back;
+      EXPECT_LE(hi, tol) << a << " " << b;
+    }
+  }
+  EXPECT_GT(front, 100);  // the check saw both classes
+  EXPECT_GT(back, 100);
+}
+
+TEST(LinkOracle, FormFactorBoundHoldsForSeparatedNodes) {
+  const Scene scene = room();
+  const PatchMesh& mesh = scene.mesh;
+  const Tree t(mesh);
+  int checked = 0;
+  for (const auto& [a, b] : node_pairs(*t.tree)) {
+    const ClusterNode& x = t.tree->node(a);
+    const ClusterNode& y = t.tree->node(b);
+    if ((x.center - y.center).norm() <= x.radius + y.radius) continue;
+    if (x.count * y.count > 400) continue;  // keep the brute force small
+    // Unoccluded form factor from x to y, area-averaged over x: sum_i A_i sum_j F_ij / A_x,
+    // each F_ij from the contour quadrature (about 1 % accurate, far below the bound's slack
+    // for clusters; for two leaves the bound is checked with that 1 % margin).
+    double f = 0.0;
+    for (int i : patches(*t.tree, a))
+      for (int j : patches(*t.tree, b))
+        f += mesh.area(i) *
+             patch_form_factor_unoccluded(mesh, i, j, form_factor_quadrature_level(mesh, i, j));
+    f /= x.area;
+    EXPECT_LE(f, 1.01 * LinkOracle::form_factor_bound(x, y) + 1e-12) << a << " " << b;
+    ++checked;
+  }
+  EXPECT_GT(checked, 200);
+}
+
+// Pairs of a coarse build reused by a finer one: the links must be bitwise those of a fresh
+// build, with fewer rays cast.
+TEST(Hierarchy, ReusedPairsGiveIdenticalLinks) {
+  const Scene scene = room();
+  const PatchMesh& mesh = scene.mesh;
+  const Tree t(mesh);
+  const RayEngine engine(mesh);
+  LinkOptions coarse;
+  coarse.epsilon = 0.08;
+  coarse.b_reference = 10.0;
+  coarse.b_ambient = 7.0;
+  coarse.keep_pairs = true;
+  const LinkSet first = build_links(mesh, *t.tree, engine, coarse, {});
+  ASSERT_FALSE(first.pairs.entries.empty());
+  LinkOptions fine = coarse;
+  fine.epsilon = 0.005;
+  fine.keep_pairs = false;
+  const LinkSet fresh = build_links(mesh, *t.tree, engine, fine, {});
+  fine.reuse = &first.pairs;
+  const LinkSet reused = build_links(mesh, *t.tree, engine, fine, {});
+  EXPECT_GT(reused.reused_pairs, 0);
+  EXPECT_LT(reused.rays, fresh.rays);
+  EXPECT_EQ(reused.offsets, fresh.offsets);
+  EXPECT_EQ(reused.source, fresh.source);
+  EXPECT_EQ(reused.factor, fresh.factor);
+  EXPECT_EQ(reused.leaf_links, fresh.leaf_links);
+  // A different seed draws other rays: the cache would be wrong and must not be offered then;
+  // check that the values do depend on the seed, so the test above is not vacuous.
+  LinkOptions other = fine;
+  other.reuse = nullptr;
+  other.seed = 7;
+  EXPECT_NE(build_links(mesh, *t.tree, engine, other, {}).factor, fresh.factor);
+}
+
+}  // namespace
+}  // namespace relrad
