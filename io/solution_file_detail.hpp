@@ -42,9 +42,12 @@ MeshingReport meshing_from_json(const nlohmann::json& json);
 [[noreturn]] void fail_input(const std::filesystem::path& file, const std::string& message);
 
 /// Checks made before VTK sees a file, turning the commonest failures into plain words (missing,
-/// empty, not VTK XML, not PolyData, truncated) and refusing raw compressed data whose block
-/// headers are inconsistent (VTK would allocate and loop over whatever a damaged count says).
-/// Throws InputError.
+/// empty, not VTK XML, not PolyData, truncated) and refusing what VTK 9.1 would read out of
+/// bounds: a data array without a known type; raw appended blocks whose headers are inconsistent
+/// (VTK would allocate and loop over whatever a damaged count says) or whose size does not match
+/// the values the array declares (tuples x components, or the piece's point and cell counts);
+/// String arrays whose decompressed block does not hold exactly the declared number of
+/// NUL-terminated values (VTK overruns its buffer on those). Throws InputError.
 void check_solution_file(const std::filesystem::path& file);
 
 /// Collects the error and warning messages VTK emits while this object lives, instead of letting
