@@ -226,17 +226,30 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
       const auto bytes = type ? type_size(*type) : std::nullopt;
       if (!type) fail_input(file, "corrupted: a data array has no type attribute");
       if (!bytes)
-        fail_input(file, "corrupted: a data array has the unknown type \"" + type->substr(0, 40) + "\"");
-      const std::string name = "the data array \"" + attribute(xml, at, end, "Name").value_or("").substr(0, 40) + "\"";
-      if (!raw || attribute(xml, at, end, "format") != "appended") continue;
+        fail_input(file, "corrupted: a data array has the unknown type \"" + type->substr(0, 40) +
+                             "\"");
+      const std::string name =
+          "the data array \"" + attribute(xml, at, end, "Name").value_or("").substr(0, 40) + "\"";
+      const bool appended_here = raw && attribute(xml, at, end, "format") == "appended";
+      // Text arrays are only read from the layout relrad writes, where they are measured below:
+      // VTK 9.1 reads damaged inline or base64 text arrays out of bounds (found by fuzz_solution).
+      if (*type == "String" && !appended_here)
+        fail_input(file, "corrupted or re-encoded: " + name +
+                             " (text) is not in raw appended data, the layout relrad writes and "
+                             "reads; save with appended data and base64 encoding off");
+      if (!appended_here) continue;
       const auto offset = count_of(attribute(xml, at, end, "offset"));
       if (!offset) fail_input(file, "corrupted: " + name + " has no valid offset");
       const auto values = expected_values(file, xml, at, end);
       std::string text;
-      const std::uint64_t got = appended_bytes(file, in, a, *offset, *type == "String" ? &text : nullptr);
-      const bool fits = !values || (*type == "String"
-          ? std::count(text.begin(), text.end(), '\0') == std::ptrdiff_t(*values) && (text.empty() || text.back() == '\0')
-          : got == (*type == "Bit" ? (*values + 7) / 8 : *values * *bytes));
+      const bool is_text = *type == "String";
+      const std::uint64_t got = appended_bytes(file, in, a, *offset, is_text ? &text : nullptr);
+      const bool text_fits = values &&
+                             std::count(text.begin(), text.end(), '\0') == std::ptrdiff_t(*values) &&
+                             (text.empty() || text.back() == '\0');
+      const bool fits = !values || (is_text ? text_fits
+                                            : got == (*type == "Bit" ? (*values + 7) / 8
+                                                                     : *values * *bytes));
       if (!fits)
         fail_input(file, "corrupted: " + name + " does not hold the " + std::to_string(*values) +
                              " values it declares");

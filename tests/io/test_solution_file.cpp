@@ -486,6 +486,8 @@ void rewrite(const fs::path& in, const fs::path& out, const std::function<void(v
   auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
   writer->SetInputData(poly);
   writer->SetFileName(out.c_str());
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();  // raw, as ParaView saves: base64 text arrays are refused
   ASSERT_EQ(writer->Write(), 1);
 }
 
@@ -525,6 +527,19 @@ TEST(SolutionFile, WrongContentsGiveInputErrors) {
     ADD_FAILURE() << "read without error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bin_edges_nm"), std::string::npos) << e.what();
+  }
+
+  // Re-saved by a program with VTK's default encoding (base64): text arrays there are refused,
+  // with the way out in the message.
+  {
+    auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+    reader->SetFileName(good.c_str());
+    reader->Update();
+    auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+    writer->SetInputData(reader->GetOutput());
+    writer->SetFileName((dir / "base64.vtp").c_str());
+    ASSERT_EQ(writer->Write(), 1);
+    expect_input_error(dir / "base64.vtp", "not in raw appended data");
   }
 
   // A changed value that VTK reads happily: only the content checksum can notice.
