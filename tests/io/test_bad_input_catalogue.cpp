@@ -75,6 +75,8 @@ class Catalogue : public testing::Test {
     auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
     writer->SetInputData(poly);
     writer->SetFileName(out.c_str());
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();  // raw, as relrad writes: base64 text arrays are refused
     ASSERT_EQ(writer->Write(), 1);
   }
 
