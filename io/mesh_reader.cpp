@@ -2,6 +2,7 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include "io/mesh_reader.hpp"
+#include "io/mesh_format_check.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -238,99 +239,6 @@ std::vector<MeshPart> read_obj(std::istream& in, const std::string& display_name
 
 bool has_nul_bytes(const std::string& bytes) { return bytes.find('\0') != std::string::npos; }
 
-bool is_count(const std::string& text) {
-  return !text.empty() && text.size() <= 18 &&
-         std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
-}
-
-/// A scalar type name of the PLY format.
-bool ply_type(const std::string& name) {
-  static const std::set<std::string> types = {
-      "char",  "uchar", "short",  "ushort", "int",    "uint",   "float",   "double",
-      "int8",  "uint8", "int16",  "uint16", "int32",  "uint32", "float32", "float64"};
-  return types.count(name) > 0;
-}
-
-// OpenMesh 9's PLY header parser loops forever (printing "Unsupported keyword" without end,
-// found by fuzz_mesh) when a number in the header does not parse or the header has no
-// end_header; so a file that says it is PLY gets its header checked here first.
-bool check_ply_header(const std::string& bytes, const std::string& display_name,
-                      Diagnostics& diagnostics) {
-  std::istringstream in(bytes);
-  std::string line;
-  auto fail = [&](int number, const std::string& message) {
-    diagnostics.error(display_name, number > 0 ? std::to_string(number) : "", "PLY header: " + message);
-    return false;
-  };
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream fields(line);
-    std::vector<std::string> f;
-    for (std::string x; fields >> x;) f.push_back(x);
-    if (f.empty()) return fail(number, "empty line");
-    const std::string& key = f[0];
-    if (number == 1) {
-      if (key != "ply" || f.size() != 1) return fail(number, "the first line must be \"ply\"");
-    } else if (key == "end_header") {
-      return true;
-    } else if (key == "format") {
-      const bool known = f.size() == 3 && (f[1] == "ascii" || f[1] == "binary_little_endian" ||
-                                           f[1] == "binary_big_endian");
-      if (!known || f[2] != "1.0")
-        return fail(number, "must be \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
-    } else if (key == "element") {
-      if (f.size() != 3 || !is_count(f[2]))
-        return fail(number, "must be \"element NAME COUNT\" with COUNT a whole number, got \"" +
-                                line + "\"");
-    } else if (key == "property") {
-      // "property list uchar" (no second type, no name) also made OpenMesh loop (fuzz_mesh).
-      const bool list = f.size() == 5 && f[1] == "list" && ply_type(f[2]) && ply_type(f[3]);
-      if (!(f.size() == 3 && ply_type(f[1])) && !list)
-        return fail(number, "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
-                            "with PLY types (char, uchar, short, ushort, int, uint, float, "
-                            "double, int8 ... float64)");
-    } else if (key != "comment" && key != "obj_info") {
-      return fail(number, "unknown keyword \"" + key.substr(0, 40) + "\"");
-    }
-  }
-  return fail(0, "no end_header line");
-}
-
-// OpenMesh 9's OFF reader spins for minutes on a header whose counts do not parse or promise
-// far more than the file holds (found by fuzz_mesh: 15 bytes, "OFF\0# light0 72"), so the
-// header is checked first: keyword, then vertex, face and edge counts (comments skipped), each
-// vertex taking at least 6 bytes ("0 0 0\n") and each face 8 ("3 0 1 2\n") in ASCII, 12 and 16
-// in binary.
-bool check_off_header(const std::string& bytes, const std::string& display_name,
-                      Diagnostics& diagnostics) {
-  std::istringstream lines(bytes.substr(0, 4096));
-  std::vector<std::string> tokens;
-  for (std::string line; tokens.size() < 5 && std::getline(lines, line);) {
-    std::istringstream fields(line.substr(0, line.find('#')));
-    for (std::string x; fields >> x;) tokens.push_back(x);
-  }
-  auto fail = [&](const std::string& message) {
-    diagnostics.error(display_name, "", "OFF header: " + message);
-    return false;
-  };
-  if (bytes.find('\0') != std::string::npos && bytes.find("BINARY") == std::string::npos)
-    return fail("binary data in a text OFF file");
-  const std::size_t keyword = tokens.empty() ? std::string::npos : tokens[0].rfind("OFF");
-  if (keyword == std::string::npos || keyword + 3 != tokens[0].size())
-    return fail("the file must start with \"OFF\" (or COFF, NOFF, STOFF, ...)");
-  const bool binary = tokens.size() > 1 && tokens[1] == "BINARY";
-  const std::size_t first = binary ? 2 : 1;
-  if (tokens.size() < first + 3 || !is_count(tokens[first]) || !is_count(tokens[first + 1]) ||
-      !is_count(tokens[first + 2]))
-    return fail("the keyword must be followed by three whole numbers: vertices, faces, edges");
-  const double vertices = std::stod(tokens[first]), faces = std::stod(tokens[first + 1]);
-  const double needed = vertices * (binary ? 12.0 : 6.0) + faces * (binary ? 16.0 : 8.0);
-  if (needed > static_cast<double>(bytes.size()))
-    return fail("it promises " + tokens[first] + " vertices and " + tokens[first + 1] +
-                " faces, more than its " + std::to_string(bytes.size()) + " bytes can hold");
-  return true;
-}
-
 }  // namespace
 
 const std::vector<std::string>& supported_mesh_extensions() {
@@ -367,7 +275,7 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
   }
   if (ext == ".ply" && bytes.starts_with("ply") && !check_ply_header(bytes, display_name, diagnostics))
     return {};
-  if (ext == ".off" && !check_off_header(bytes, display_name, diagnostics)) return {};
+  if (ext == ".off" && !check_off_file(bytes, display_name, diagnostics)) return {};
   OpenMeshLogCapture log;
   MeshPart part;
   OpenMesh::IO::Options options;

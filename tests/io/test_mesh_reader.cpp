@@ -1,6 +1,9 @@
 // OBJ groups, polygons and the other formats through io/mesh_reader.
 #include <gtest/gtest.h>
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
+
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
@@ -60,6 +63,49 @@ TEST(MeshReader, ReadsOffAndAsciiPly) {
   EXPECT_EQ(a[0].mesh.n_faces(), 2u);
   EXPECT_EQ(b[0].mesh.n_faces(), 1u);
   EXPECT_EQ(a[0].name, "");
+}
+
+TEST(MeshReader, ReadsBinaryAndColouredOff) {
+  // The OFF check walks files the way OpenMesh reads them, so it must accept what OpenMesh
+  // writes in BINARY, and text COFF with per-vertex and per-face colours and a quad.
+  TriMesh square;
+  const auto a = square.add_vertex({0, 0, 0}), b = square.add_vertex({1, 0, 0});
+  const auto c = square.add_vertex({1, 1, 0}), e = square.add_vertex({0, 1, 0});
+  square.add_face(a, b, c);
+  square.add_face(a, c, e);
+  const auto binary = std::filesystem::temp_directory_path() / "relrad_test_binary.off";
+  ASSERT_TRUE(OpenMesh::IO::write_mesh(square, binary.string(), OpenMesh::IO::Options::Binary));
+  const auto coloured = write_temp("c.off", "COFF\n4 1 0\n0 0 0 255 0 0\n1 0 0 0 255 0\n"
+                                            "1 1 0 0 0 255\n0 1 0 9 9 9\n4 0 1 2 3 10 20 30\n");
+  Diagnostics d;
+  const auto from_binary = read_mesh_file(binary, "binary.off", d);
+  const auto from_coloured = read_mesh_file(coloured, "c.off", d);
+  EXPECT_FALSE(d.has_errors()) << d.all().front().message;
+  ASSERT_EQ(from_binary.size(), 1u);
+  ASSERT_EQ(from_coloured.size(), 1u);
+  EXPECT_EQ(from_binary[0].mesh.n_faces(), 2u);
+  EXPECT_EQ(from_coloured[0].mesh.n_faces(), 2u);
+}
+
+TEST(MeshReader, RefusesOffCornerCountsTheFileCannotHold) {
+  // OpenMesh 9 reserves one handle per announced corner: "-1" and overlong numbers become
+  // 2^32 - 1 as unsigned, 16 GiB (fuzz_mesh ran out of memory on such a file).
+  auto u32 = [](std::uint32_t v) {
+    return std::string{char(v & 255), char(v >> 8 & 255), char(v >> 16 & 255), char(v >> 24)};
+  };
+  std::string binary = "OFF BINARY\n" + u32(3) + u32(1) + u32(0);
+  for (int k = 0; k < 9; ++k) binary += u32(k == 3 || k == 7 ? 0x3f800000u : 0u);
+  binary += u32(0xffffffffu) + u32(0) + u32(1) + u32(2);
+  const auto bin = write_temp("huge.off", binary);
+  const auto text = write_temp("neg.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n-1 0 1 2\n");
+  Diagnostics d;
+  EXPECT_TRUE(read_mesh_file(bin, "huge.off", d).empty());
+  EXPECT_TRUE(read_mesh_file(text, "neg.off", d).empty());
+  ASSERT_EQ(d.all().size(), 2u);
+  EXPECT_EQ(d.all()[0].message,
+            "OFF face 0 (byte 59): corner count 4294967295, more than the rest of the file can hold");
+  EXPECT_EQ(d.all()[1].place, "6");
+  EXPECT_EQ(d.all()[1].message, "OFF face 0: corner count \"-1\" is not a whole number the file can hold");
 }
 
 TEST(MeshReader, WarnsAboutFacesOpenMeshCannotAdd) {

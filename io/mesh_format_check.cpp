@@ -1,0 +1,198 @@
+#include "io/mesh_format_check.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace relrad {
+
+namespace {
+
+bool is_count(const std::string& text) {
+  return !text.empty() && text.size() <= 18 &&
+         std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+/// A scalar type name of the PLY format.
+bool ply_type(const std::string& name) {
+  static const std::set<std::string> types = {
+      "char",  "uchar", "short",  "ushort", "int",    "uint",   "float",   "double",
+      "int8",  "uint8", "int16",  "uint16", "int32",  "uint32", "float32", "float64"};
+  return types.count(name) > 0;
+}
+
+}  // namespace
+
+// OpenMesh 9's PLY header parser loops forever (printing "Unsupported keyword" without end,
+// found by fuzz_mesh) when a number in the header does not parse or the header has no
+// end_header; so a file that says it is PLY gets its header checked here first.
+bool check_ply_header(const std::string& bytes, const std::string& display_name,
+                      Diagnostics& diagnostics) {
+  std::istringstream in(bytes);
+  std::string line;
+  auto fail = [&](int number, const std::string& message) {
+    diagnostics.error(display_name, number > 0 ? std::to_string(number) : "", "PLY header: " + message);
+    return false;
+  };
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string x; fields >> x;) f.push_back(x);
+    if (f.empty()) return fail(number, "empty line");
+    const std::string& key = f[0];
+    if (number == 1) {
+      if (key != "ply" || f.size() != 1) return fail(number, "the first line must be \"ply\"");
+    } else if (key == "end_header") {
+      return true;
+    } else if (key == "format") {
+      const bool known = f.size() == 3 && (f[1] == "ascii" || f[1] == "binary_little_endian" ||
+                                           f[1] == "binary_big_endian");
+      if (!known || f[2] != "1.0")
+        return fail(number, "must be \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
+    } else if (key == "element") {
+      if (f.size() != 3 || !is_count(f[2]))
+        return fail(number, "must be \"element NAME COUNT\" with COUNT a whole number, got \"" +
+                                line + "\"");
+    } else if (key == "property") {
+      // "property list uchar" (no second type, no name) also made OpenMesh loop (fuzz_mesh).
+      const bool list = f.size() == 5 && f[1] == "list" && ply_type(f[2]) && ply_type(f[3]);
+      if (!(f.size() == 3 && ply_type(f[1])) && !list)
+        return fail(number, "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
+                            "with PLY types (char, uchar, short, ushort, int, uint, float, "
+                            "double, int8 ... float64)");
+    } else if (key != "comment" && key != "obj_info") {
+      return fail(number, "unknown keyword \"" + key.substr(0, 40) + "\"");
+    }
+  }
+  return fail(0, "no end_header line");
+}
+
+
+namespace {
+
+/// What an OFF keyword ([ST][C][N]OFF) adds to each vertex and face, as OpenMesh 9 reads them.
+struct OffLayout {
+  bool texcoords = false, colours = false, normals = false, binary = false;
+  /// Bytes per vertex in BINARY: xyz floats, normal floats, colour as 3 ints, uv floats.
+  std::size_t vertex_bytes() const { return 12 + (normals ? 12 : 0) + (colours ? 12 : 0) + (texcoords ? 8 : 0); }
+};
+
+std::string line_of(const std::string& bytes, std::size_t offset) {
+  return std::to_string(1 + std::count(bytes.begin(), bytes.begin() + std::min(offset, bytes.size()), '\n'));
+}
+
+// A corner count above this cannot be honest: in text every corner index takes at least a digit
+// and a separator, in binary 4 bytes. OpenMesh 9 pushes that many corners without checking, so a
+// count of 2^32 - 1 (what an overlong number or "-1" becomes as unsigned) allocates 16 GiB.
+bool check_text_faces(const std::string& bytes, const OffLayout& layout, const std::string& name,
+                      Diagnostics& diagnostics) {
+  std::istringstream in(bytes);
+  std::string line, token;
+  std::getline(in, line);
+  std::string counts[3];
+  in >> counts[0] >> counts[1] >> counts[2];
+  if (!is_count(counts[0]) || !is_count(counts[1]) || !is_count(counts[2])) {
+    diagnostics.error(name, "2", "OFF header: the keyword line must be followed by three whole "
+                                 "numbers: vertices, faces, edges");
+    return false;
+  }
+  const double vertices = std::stod(counts[0]), faces = std::stod(counts[1]);
+  if (vertices * 6.0 + faces * 8.0 > static_cast<double>(bytes.size())) {
+    diagnostics.error(name, "", "OFF header: it promises " + counts[0] + " vertices and " + counts[1] +
+                                    " faces, more than its " + std::to_string(bytes.size()) +
+                                    " bytes can hold");
+    return false;
+  }
+  for (double v = 0; v < vertices && in; ++v) {  // coordinates, normals, then the rest of the line
+    for (int k = 0; k < (layout.normals ? 6 : 3); ++k) in >> token;
+    std::getline(in, line);
+  }
+  const double limit = static_cast<double>(bytes.size()) / 2.0;
+  for (double f = 0; f < faces && in >> token; ++f) {
+    if (!is_count(token) || std::stod(token) > limit) {
+      const auto at = static_cast<std::size_t>(in.tellg()) - token.size();
+      diagnostics.error(name, line_of(bytes, at),
+                        "OFF face " + std::to_string(static_cast<long long>(f)) + ": corner count \"" +
+                            token.substr(0, 40) + "\" is not a whole number the file can hold");
+      return false;
+    }
+    for (long long k = std::stoll(token); k > 0 && in >> token; --k) {}
+    if (layout.colours) std::getline(in, line);
+  }
+  return true;
+}
+
+bool check_binary_faces(const std::string& bytes, std::size_t pos, const OffLayout& layout,
+                        const std::string& name, Diagnostics& diagnostics) {
+  auto read_u32 = [&](std::uint64_t& value) {  // little-endian, as OpenMesh reads BINARY OFF
+    if (pos + 4 > bytes.size()) return false;
+    value = 0;
+    for (int k = 3; k >= 0; --k) value = value << 8 | static_cast<unsigned char>(bytes[pos + k]);
+    pos += 4;
+    return true;
+  };
+  std::uint64_t vertices = 0, faces = 0, edges = 0;
+  if (!read_u32(vertices) || !read_u32(faces) || !read_u32(edges)) {
+    diagnostics.error(name, "", "OFF header: BINARY data ends before the vertex, face and edge counts");
+    return false;
+  }
+  if (vertices * layout.vertex_bytes() + faces * 16 > bytes.size() - pos) {
+    diagnostics.error(name, "", "OFF header: it promises " + std::to_string(vertices) + " vertices and " +
+                                    std::to_string(faces) + " faces, more than its " +
+                                    std::to_string(bytes.size()) + " bytes can hold");
+    return false;
+  }
+  pos += vertices * layout.vertex_bytes();
+  std::uint64_t corners = 0;
+  for (std::uint64_t f = 0; f < faces && read_u32(corners); ++f) {
+    if (corners > (bytes.size() - pos) / 4) {
+      diagnostics.error(name, "", "OFF face " + std::to_string(f) + " (byte " + std::to_string(pos - 4) +
+                                      "): corner count " + std::to_string(corners) +
+                                      ", more than the rest of the file can hold");
+      return false;
+    }
+    pos += corners * 4;
+  }
+  return true;
+}
+
+}  // namespace
+
+// OpenMesh 9's OFF reader spins for minutes on counts that do not parse or promise far more
+// than the file holds (fuzz_mesh: 15 bytes, "OFF\0# light0 72") and allocates without bound on a
+// huge corner count (fuzz_mesh: "2555...5 1 0" as a face line), so the file is walked the way
+// OpenMesh reads it first: keyword line, counts, vertices (each taking at least 6 bytes in text,
+// 12 in binary), then each face's corner count.
+bool check_off_file(const std::string& bytes, const std::string& display_name,
+                    Diagnostics& diagnostics) {
+  const std::size_t end_of_line = bytes.find('\n');
+  const std::string first = bytes.substr(0, end_of_line);
+  auto has = [&first](std::size_t at, const std::string& word) {
+    return at <= first.size() && first.compare(at, word.size(), word) == 0;
+  };
+  OffLayout layout;
+  std::size_t p = 0;
+  if (has(p, "ST")) layout.texcoords = true, p += 2;
+  if (has(p, "C")) layout.colours = true, ++p;
+  if (has(p, "N")) layout.normals = true, ++p;
+  if (!has(p, "OFF")) {
+    diagnostics.error(display_name, "1", "OFF header: the file must start with \"OFF\" (or COFF, "
+                                         "NOFF, CNOFF, STOFF, with \" BINARY\" for binary data)");
+    return false;
+  }
+  layout.binary = has(p + 4, "BINARY");
+  if (!layout.binary && bytes.find('\0') != std::string::npos) {
+    diagnostics.error(display_name, "", "OFF header: binary data in a text OFF file");
+    return false;
+  }
+  if (layout.binary)
+    return check_binary_faces(bytes, end_of_line == std::string::npos ? bytes.size() : end_of_line + 1,
+                              layout, display_name, diagnostics);
+  return check_text_faces(bytes, layout, display_name, diagnostics);
+}
+
+}  // namespace relrad
