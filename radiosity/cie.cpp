@@ -32,6 +32,24 @@ const std::vector<Eigen::Vector3d>& cumulative_table() {
   return cum;
 }
 
+/// Integral of lambda times a table row's linear piece from table[i][0] over f nm (0 <= f <= 1):
+/// with c(l0 + s) = c0 + g s, int_0^f (l0 + s) (c0 + g s) ds.
+Eigen::Vector3d moment_piece(int i, double f) {
+  const double l0 = table[i][0];
+  const Eigen::Vector3d c0 = row(i), g = row(i + 1) - row(i);
+  return l0 * c0 * f + (l0 * g + c0) * (0.5 * f * f) + g * (f * f * f / 3.0);
+}
+
+/// First moments int lambda (xbar, ybar, zbar) from 360 nm at every table wavelength, nm^2.
+const std::vector<Eigen::Vector3d>& moment_table() {
+  static const std::vector<Eigen::Vector3d> m = [] {
+    std::vector<Eigen::Vector3d> c(table_rows, Eigen::Vector3d::Zero());
+    for (int i = 1; i < table_rows; ++i) c[i] = c[i - 1] + moment_piece(i - 1, 1.0);
+    return c;
+  }();
+  return m;
+}
+
 /// RGB -> XYZ of sRGB from its primaries and D65 white (IEC 61966-2-1), white Y = 1.
 const Eigen::Matrix3d& srgb_to_xyz_matrix() {
   static const Eigen::Matrix3d m = [] {
@@ -84,6 +102,14 @@ Eigen::Vector3d cie_cumulative(double wavelength_nm) {
   const double f = wavelength_nm - table[i][0];
   // Integral of the linear piece from its start over f nm.
   return cum[i] + row(i) * f + 0.5 * (row(i + 1) - row(i)) * f * f;
+}
+
+Eigen::Vector3d cie_first_moment(double wavelength_nm) {
+  const auto& m = moment_table();
+  if (!(wavelength_nm > cie_min_nm)) return Eigen::Vector3d::Zero();
+  if (wavelength_nm >= cie_max_nm) return m.back();
+  const int i = std::min(static_cast<int>(wavelength_nm - cie_min_nm), table_rows - 2);
+  return m[i] + moment_piece(i, wavelength_nm - table[i][0]);
 }
 
 const std::vector<CieNode>& cie_quadrature() {

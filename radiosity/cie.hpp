@@ -22,6 +22,10 @@ Eigen::Vector3d cie_xyz_bar(double wavelength_nm);
 /// tables, in nm. Exact (no sampling), so the XYZ of a piecewise-constant spectrum costs two
 /// look-ups per piece.
 Eigen::Vector3d cie_cumulative(double wavelength_nm);
+/// First moment: integral of lambda (xbar, ybar, zbar) from 360 nm to wavelength_nm, nm^2, exact
+/// for the piecewise-linear tables. With cie_cumulative it integrates any linear spectrum
+/// a + b lambda against the CMFs in closed form.
+Eigen::Vector3d cie_first_moment(double wavelength_nm);
 
 /// One node of the quadrature used for integrals against the colour-matching functions on
 /// [360, 830] nm: 4-point Gauss-Legendre on each 1 nm table interval. weight = w * bar(nm), in

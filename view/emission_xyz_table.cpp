@@ -46,30 +46,29 @@ std::array<double, 4> lagrange4(double x) {
           -(x + 1.0) * x * (x - 2.0) / 2.0, (x + 1.0) * x * (x - 1.0) / 6.0};
 }
 
-// A tabulated spectrum is piecewise linear with kinks (and, with Extension::Zero, jumps) at
-// its samples, which land at D * lambda_j in the observer frame. Between those and the 1 nm
-// kinks of the CMF tables the integrand is a product of two linear functions: 2-point
-// Gauss-Legendre per piece is exact.
+// A tabulated spectrum is linear between its samples, which land at D * lambda_j in the observer
+// frame. On such a piece [a, b] (observer nm) E(l' / D) = e_a + s (l' - a), so its integral
+// against the CMFs is e_a (C0(b) - C0(a)) + s ((C1(b) - C1(a)) - a (C0(b) - C0(a))) with C0, C1
+// the CMFs' cumulative integral and first moment: exact, and a few look-ups per sample (a
+// per-pixel fallback when a kinked G(D) defeats the table). Outside the data the spectrum is
+// zero or, for Clamp (and Error, which Spectrum evaluates as Clamp), constant.
 Eigen::Vector3d tabulated_integral(const Spectrum& emission, double doppler) {
-  std::vector<double> cuts;
-  const int whole = static_cast<int>(std::lround(cie_max_nm - cie_min_nm));
-  cuts.reserve(whole + 1 + emission.table_nm().size());
-  for (int j = 0; j <= whole; ++j) cuts.push_back(cie_min_nm + j);
-  for (double nm : emission.table_nm()) {
-    const double shifted = doppler * nm;
-    if (shifted > cie_min_nm && shifted < cie_max_nm) cuts.push_back(shifted);
-  }
-  std::sort(cuts.begin(), cuts.end());
-  const double inv_d = 1.0 / doppler;
-  const double offset = 0.5 / std::sqrt(3.0);  // Gauss points at mid +- h / (2 sqrt 3)
+  const std::vector<double>& nm = emission.table_nm();
+  const std::vector<double>& value = emission.table_values();
+  auto piece = [](double a, double b, double value_a, double slope) -> Eigen::Vector3d {
+    if (!(b > cie_min_nm && a < cie_max_nm)) return Eigen::Vector3d::Zero();
+    const Eigen::Vector3d c0 = cie_cumulative(b) - cie_cumulative(a);
+    if (slope == 0.0) return value_a * c0;
+    return value_a * c0 + slope * ((cie_first_moment(b) - cie_first_moment(a)) - a * c0);
+  };
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-    const double h = cuts[i + 1] - cuts[i];
-    if (!(h > 0.0)) continue;
-    const double mid = 0.5 * (cuts[i] + cuts[i + 1]);
-    for (double nm : {mid - offset * h, mid + offset * h}) {
-      sum += (0.5 * h * emission(nm * inv_d)) * cie_xyz_bar(nm);
-    }
+  for (std::size_t j = 0; j + 1 < nm.size(); ++j) {
+    const double a = doppler * nm[j], b = doppler * nm[j + 1];
+    sum += piece(a, b, value[j], (value[j + 1] - value[j]) / (b - a));
+  }
+  if (emission.extension() != Extension::Zero) {
+    sum += piece(cie_min_nm, doppler * nm.front(), value.front(), 0.0);
+    sum += piece(doppler * nm.back(), cie_max_nm, value.back(), 0.0);
   }
   return sum;
 }

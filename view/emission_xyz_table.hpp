@@ -12,8 +12,9 @@ namespace relrad {
 
 /// G(D) = integral over 360-830 nm of E(lambda' / D) (xbar, ybar, zbar)(lambda') dlambda', in
 /// E-units times nm (no 683 lm/W, no D^-p). The CIE tables are piecewise linear on 1 nm.
-/// Tabulated E (piecewise linear): split at the 1 nm nodes and at D * (E's samples), the
-/// integrand is quadratic on each piece, 2-point Gauss-Legendre: exact up to rounding.
+/// Tabulated E (piecewise linear between its samples, which land at D * lambda_j): closed form
+/// per piece from the CMFs' cumulative integral and first moment, exact up to rounding, at
+/// four table look-ups per sample.
 /// Other E: 4-point Gauss-Legendre per 1 nm interval, exact for E of degree <= 6 there; for
 /// the smooth kinds (blackbody, uniform, sRGB sigmoid) relative error at rounding level.
 Eigen::Vector3d shifted_cmf_integral(const Spectrum& emission, double doppler);
@@ -30,8 +31,8 @@ Eigen::Vector3d shifted_cmf_integral(const Spectrum& emission, double doppler);
 /// Measured at the default step 1/128 for blackbodies of 1000-30000 K, D over the ranges of
 /// beta 0.5 and 0.99: <= 2.5e-9. Piecewise-linear tables that stay continuous (Clamp) meet
 /// 1e-5 at step 1/256-1/512 up to beta ~0.5; tables with jumps (Extension::Zero at a nonzero
-/// end value) or narrow lines give a G that is only C^1 in D and fall back to exact
-/// quadrature (~1000 evaluations per call). Outside [d_min, d_max]: exact quadrature as well.
+/// end value) or narrow lines give a G that is only C^1 in D and fall back to the exact
+/// closed form (a few look-ups per sample of E, per call). Outside [d_min, d_max]: exact quadrature as well.
 /// So a table is never less accurate than `tolerance`, at worst slower.
 class EmissionXyzTable {
  public:

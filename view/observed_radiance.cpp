@@ -66,22 +66,28 @@ Eigen::Vector3d ObservedRadiance::reflected_xyz(std::span<const double> reflecte
                                                 double doppler) const {
   check_reflected(reflected);
   if (reflected.empty()) return Eigen::Vector3d::Zero();
+  return reflected_weights(doppler) *
+         Eigen::Map<const Eigen::VectorXd>(reflected.data(), static_cast<Eigen::Index>(reflected.size()));
+}
+
+Eigen::Matrix3Xd ObservedRadiance::reflected_weights(double doppler) const {
   if (!m_truncate) check_range(doppler);
   const double shift = m_law.shifts ? doppler : 1.0;
   const std::vector<double>& edges = m_grid.edges_nm();
+  Eigen::Matrix3Xd weights = Eigen::Matrix3Xd::Zero(3, m_grid.bins());
+  // The observed pieces are shift times as wide as the scene bins, but the radiance per
+  // observed nm is avg_i itself (times D^-p): the CMF integral carries the width.
+  const double factor = luminous_efficacy * spectral_factor(m_law, doppler);
   // First bin whose observed image [shift e_i, shift e_i+1) reaches past 360 nm.
   const auto first = std::upper_bound(edges.begin(), edges.end(), observer_min_nm / shift);
   int bin = std::max(0, static_cast<int>(first - edges.begin()) - 1);
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Vector3d c_lo = cumulative_clamped(shift * edges[bin]);
   for (; bin < m_grid.bins() && shift * edges[bin] < observer_max_nm; ++bin) {
     const Eigen::Vector3d c_hi = cumulative_clamped(shift * edges[bin + 1]);
-    sum += reflected[bin] * (c_hi - c_lo);
+    weights.col(bin) = factor * (c_hi - c_lo);
     c_lo = c_hi;
   }
-  // The observed pieces are shift times as wide as the scene bins, but the radiance per
-  // observed nm is avg_i itself (times D^-p): the CMF integral carries the width.
-  return luminous_efficacy * spectral_factor(m_law, doppler) * sum;
+  return weights;
 }
 
 Eigen::Vector3d ObservedRadiance::emission_xyz(const Spectrum& emission, double doppler,

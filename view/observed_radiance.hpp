@@ -61,6 +61,9 @@ class ObservedRadiance {
   /// Observed XYZ, Y in cd m^-2 (683 lm/W included): reflected plus emitted part.
   Eigen::Vector3d xyz(const RayRadiance& ray, double doppler) const;
   Eigen::Vector3d reflected_xyz(std::span<const double> reflected, double doppler) const;
+  /// Column i: the observed XYZ (cd m^-2) of 1 W m^-2 sr^-1 nm^-1 in bin i alone, i.e. the
+  /// exact weights 683 D^-p (C(D e_i+1) - C(D e_i)) that reflected_xyz sums; 3 x bins, one pass.
+  Eigen::Matrix3Xd reflected_weights(double doppler) const;
   /// Emission: 683 D^-p G(D^s) with G from the table if given, else by exact quadrature
   /// (see shifted_cmf_integral for the accuracy).
   Eigen::Vector3d emission_xyz(const Spectrum& emission, double doppler,

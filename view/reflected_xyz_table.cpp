@@ -45,13 +45,9 @@ ReflectedXyzTable::ReflectedXyzTable(const ObservedRadiance& observed, double d_
 
 void ReflectedXyzTable::exact_row(const ObservedRadiance& observed, double doppler,
                                   float* row) const {
-  std::vector<double> unit(m_bins, 0.0);
-  for (int i = 0; i < m_bins; ++i) {
-    unit[i] = 1.0;
-    Eigen::Vector3d w = observed.reflected_xyz(unit, doppler);
-    unit[i] = 0.0;
-    for (int c = 0; c < 3; ++c) row[c * m_bins + i] = static_cast<float>(w[c]);
-  }
+  const Eigen::Matrix3Xd w = observed.reflected_weights(doppler);
+  for (int i = 0; i < m_bins; ++i)
+    for (int c = 0; c < 3; ++c) row[c * m_bins + i] = static_cast<float>(w(c, i));
 }
 
 ReflectedXyzTable::Lookup ReflectedXyzTable::locate(double doppler) const {

@@ -68,6 +68,23 @@ TEST(Cie, CumulativeIntegral) {
   EXPECT_NEAR((sum - (cie_cumulative(630.0) - cie_cumulative(380.0))).norm(), 0.0, 1e-9);
 }
 
+TEST(Cie, FirstMomentMatchesMidpointSums) {
+  // Midpoint sums of lambda bar(lambda) at 0.001 nm steps that fall on the 1 nm knots: the
+  // integrand is quadratic per piece, so the rule errs by h^2/24 |f''| per nm, ~1e-9 relative.
+  for (double end : {412.25, 555.5, 700.9, cie_max_nm}) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    const double h = 1e-3;
+    const long steps = std::lround((end - cie_min_nm) / h);
+    for (long k = 0; k < steps; ++k) {
+      const double l = cie_min_nm + (k + 0.5) * h;
+      sum += h * l * cie_xyz_bar(l);
+    }
+    EXPECT_LT((cie_first_moment(end) - sum).norm() / sum.norm(), 1e-8) << end;
+  }
+  EXPECT_EQ(cie_first_moment(100.0).norm(), 0.0);
+  EXPECT_EQ(cie_first_moment(2000.0), cie_first_moment(cie_max_nm));
+}
+
 TEST(Cie, SrgbMatrices) {
   // D65 white is (1, 1, 1); the Y row is the standard's 0.2126 0.7152 0.0722 (4 digits: 5e-5).
   const Eigen::Vector3d white = linear_srgb_to_xyz(Eigen::Vector3d::Ones());

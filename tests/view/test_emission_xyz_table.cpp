@@ -75,6 +75,23 @@ TEST(EmissionXyzTable, TabulatedQuadratureIsExactForPiecewiseLinear) {
   EXPECT_LT(colour_err(shifted_cmf_integral(lin, d), expected), 1e-8);
 }
 
+TEST(EmissionXyzTable, TabulatedClosedFormMatchesMidpointSumsWithJumps) {
+  // Extension::Zero makes E jump to 0 at its ends (the ramp's 700 nm end lands inside the
+  // window at D = 0.7 and 1), and a narrow line has kinks between CMF nodes. Reference: 1e-4 nm
+  // midpoint sums of E(l / D) bar(l) (error ~1e-8 relative: O(h) at each jump, O(h^2) elsewhere).
+  const Spectrum ramp = Spectrum::tabulated({400, 500, 600, 700}, {0.0, 8.0, 15.6, 18.4},
+                                            Extension::Zero);
+  const Spectrum line = Spectrum::tabulated({549.6, 550.1, 550.35}, {0.0, 1.0, 0.0}, Extension::Zero);
+  for (const Spectrum* s : {&ramp, &line})
+    for (double d : {0.7, 1.0, 1.31}) {
+      Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+      const double h = 1e-4;
+      for (double nm = cie_min_nm + 0.5 * h; nm < cie_max_nm; nm += h)
+        expected += h * (*s)(nm / d) * cie_xyz_bar(nm);
+      EXPECT_LT(colour_err(shifted_cmf_integral(*s, d), expected), 1e-7) << d;
+    }
+}
+
 TEST(EmissionXyzTable, UniformSpectrumIsShiftInvariant) {
   const Spectrum flat = Spectrum::uniform(2.5);
   const EmissionXyzTable table(flat, 0.1, 10.0);
