@@ -23,14 +23,6 @@ struct ProbeArgs {
   std::vector<double> look_at;    // scene point, m
 };
 
-/// Three finite numbers as a vector, or a usage error naming the option.
-Eigen::Vector3d vector_option(const std::vector<double>& v, const std::string& name) {
-  if (v.size() != 3) throw CLI::ValidationError(name, "needs three numbers x,y,z");
-  const Eigen::Vector3d out(v[0], v[1], v[2]);
-  if (!out.allFinite()) throw CLI::ValidationError(name, "must be finite");
-  return out;
-}
-
 /// The observer-frame viewing direction: --direction, or the direction in which the observer
 /// sees the scene point --look-at (the straight line to it in S, aberrated into S').
 Eigen::Vector3d probe_direction(const ProbeArgs& args, const CameraSpec& spec,

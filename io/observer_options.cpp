@@ -14,13 +14,6 @@ namespace relrad {
 
 namespace {
 
-Eigen::Vector3d to_vector(const std::vector<double>& v, const char* option) {
-  if (v.size() != 3) throw CLI::ValidationError(option, "needs three numbers x,y,z");
-  for (double x : v)
-    if (!std::isfinite(x)) throw CLI::ValidationError(option, "values must be finite");
-  return {v[0], v[1], v[2]};
-}
-
 void parse_size(const std::string& text, int& width, int& height, const char* where) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
@@ -109,6 +102,13 @@ void apply_observer_file(const std::filesystem::path& file, CameraSpec& spec) {
 
 }  // namespace
 
+Eigen::Vector3d vector_option(const std::vector<double>& v, const std::string& option) {
+  if (v.size() != 3) throw CLI::ValidationError(option, "needs three numbers x,y,z");
+  for (double x : v)
+    if (!std::isfinite(x)) throw CLI::ValidationError(option, "values must be finite");
+  return {v[0], v[1], v[2]};
+}
+
 void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
   app.add_option("--observer", a.observer_file, "Observer JSON file (options below override it)");
   app.add_option("--position", a.position, "Observer position x,y,z in the scene frame, m")->delimiter(',');
@@ -128,14 +128,14 @@ void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
 CameraSpec observer_spec(const ObserverArgs& a) {
   CameraSpec spec;
   if (!a.observer_file.empty()) apply_observer_file(a.observer_file, spec);
-  if (!a.position.empty()) spec.position_m = to_vector(a.position, "--position");
-  if (!a.beta.empty()) spec.beta = to_vector(a.beta, "--beta");
-  if (!a.look_at.empty()) spec.look_at_m = to_vector(a.look_at, "--look-at");
+  if (!a.position.empty()) spec.position_m = vector_option(a.position, "--position");
+  if (!a.beta.empty()) spec.beta = vector_option(a.beta, "--beta");
+  if (!a.look_at.empty()) spec.look_at_m = vector_option(a.look_at, "--look-at");
   if (!a.forward.empty()) {
-    spec.forward = to_vector(a.forward, "--forward");
+    spec.forward = vector_option(a.forward, "--forward");
     spec.look_at_m.reset();
   }
-  if (!a.up.empty()) spec.up = to_vector(a.up, "--up");
+  if (!a.up.empty()) spec.up = vector_option(a.up, "--up");
   if (a.observer_file.empty() || a.fov_deg != 40.0) spec.vertical_fov_deg = a.fov_deg;
   if (a.observer_file.empty() || a.size != "640x480") parse_size(a.size, spec.width, spec.height, "--size");
   if (a.observer_file.empty() || a.spp != 1) spec.samples_per_pixel = a.spp;

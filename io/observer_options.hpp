@@ -25,6 +25,10 @@ struct ObserverArgs {
   int threads = 0;  ///< TBB worker threads, 0 = all cores
 };
 
+/// A 3-vector option's values (x,y,z), or CLI::ValidationError naming option (a usage error):
+/// not three numbers, or not finite.
+Eigen::Vector3d vector_option(const std::vector<double>& values, const std::string& option);
+
 /// --position, --beta, --look-at, --forward, --up, --fov, --size, --spp, --seed, --observer,
 /// --threads.
 void add_observer_options(CLI::App& app, ObserverArgs& args, bool camera_options = true);

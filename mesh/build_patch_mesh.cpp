@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <tbb/parallel_for.h>
+
 #include "mesh/mesh_cleanup.hpp"
 #include "mesh/patch_mesh.hpp"
 #include "mesh/remesh.hpp"
@@ -59,16 +61,22 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
                               " patches of surfaces with their own edge length");
   double area = 0.0;
   for (int i : automatic) area += mesh_area(clean[i]);
-  double edge = edge_for_patch_count(area, wanted);
+  // CGAL's remeshing leaves edges shorter than its target: median 0.885 x target on both the
+  // Cornell box (10k patches) and the street (6k), i.e. 1.28x the faces of equilateral
+  // triangles at the target. Starting from that usually saves one of the passes below.
+  constexpr double cgal_edge_ratio = 0.885;
+  double edge = edge_for_patch_count(area, wanted) / cgal_edge_ratio;
   int best_error = -1;
   constexpr int max_passes = 4;
   for (int pass = 1; pass <= max_passes; ++pass) {
     std::vector<TriMesh> trial(automatic.size());
-    int count = 0;
-    for (std::size_t k = 0; k < automatic.size(); ++k) {
+    // Surfaces are remeshed independently (each result depends only on its own input), so in
+    // parallel: the same meshes for any thread count.
+    tbb::parallel_for(std::size_t{0}, automatic.size(), [&](std::size_t k) {
       trial[k] = mesh_surface(clean[automatic[k]], edge, options.sharp_angle_deg);
-      count += static_cast<int>(trial[k].n_faces());
-    }
+    });
+    int count = 0;
+    for (const TriMesh& m : trial) count += static_cast<int>(m.n_faces());
     const int error = std::abs(count - wanted);
     if (best_error < 0 || error < best_error) {
       best_error = error;

@@ -5,12 +5,7 @@
 # Usage: bash examples/cornell_box/run.sh [--images]   (--images also re-renders the small PNGs
 # committed in examples/cornell_box/images/).
 set -euo pipefail
-root=$(cd "$(dirname "$0")/../.." && pwd)
-here=$root/examples/cornell_box
-bash "$root/.ci/setup" "$root/build"
-relrad=$root/build/relrad
-out=$root/out/cornell_box
-mkdir -p "$out"
+source "$(dirname "$0")/../example_setup.sh" cornell_box always "$@"
 
 # The official camera: (278, 273, -800) mm looking along +z; 35 mm lens on 25 mm film gives a
 # vertical field of view of 2 atan(12.5 / 35) = 39.3 degrees.
@@ -45,7 +40,7 @@ done
 rm -rf "$out/fly_in"
 "$relrad" fly "$out/cornell_box_blackbody.vtp" "$here/fly_in.json" -o "$out/fly_in" \
   --fov 39.3 --size 256x256 --tone filmic --exposure 1.5e-4 --fields --mp4 --fps 12
-if [[ ${1:-} == --images ]]; then
+if ((update_images)); then
   small=(--size 256x256 --spp 4 -q)
   mkdir -p "$here/images"
   "$relrad" view "$out/cornell_box.vtp" "${pose[@]}" "${small[@]}" -o "$here/images/rest.png"

@@ -6,14 +6,7 @@
 # Usage: bash examples/street/run.sh [--images]   (--images also re-renders the small PNGs
 # committed in examples/street/images/). Works from any directory; builds build/relrad if missing.
 set -euo pipefail
-root=$(cd "$(dirname "$0")/../.." && pwd)
-here=$root/examples/street
-relrad=${RELRAD:-$root/build/relrad}  # RELRAD=path overrides the binary
-[[ -x $relrad ]] || bash "$root/.ci/setup" "$root/build"
-out=$root/out/street
-mkdir -p "$out"
-update_images=0
-[[ ${1:-} == --images ]] && update_images=1
+source "$(dirname "$0")/../example_setup.sh" street if-missing "$@"
 
 "$relrad" check "$here/street.json" > "$out/check.txt"
 "$relrad" solve "$here/street.json" -o "$out/street.vtp" --quiet

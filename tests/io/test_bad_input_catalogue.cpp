@@ -12,13 +12,11 @@
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkPolyData.h>
-#include <vtkSmartPointer.h>
-#include <vtkXMLPolyDataReader.h>
-#include <vtkXMLPolyDataWriter.h>
 
 #include "io/diagnostics.hpp"
 #include "io/solution_file.hpp"
 #include "test_robust_support.hpp"
+#include "test_vtk_rewrite.hpp"
 
 namespace relrad {
 namespace {
@@ -66,18 +64,10 @@ class Catalogue : public testing::Test {
 
   /// The solution rewritten by VTK with relrad_format_version 2 (as a newer relrad would).
   static void write_other_version(const fs::path& in, const fs::path& out) {
-    auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
-    reader->SetFileName(in.c_str());
-    reader->Update();
-    vtkPolyData* poly = reader->GetOutput();
-    vtkDoubleArray::SafeDownCast(poly->GetFieldData()->GetAbstractArray("relrad_format_version"))
-        ->SetValue(0, 2.0);
-    auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-    writer->SetInputData(poly);
-    writer->SetFileName(out.c_str());
-    writer->SetDataModeToAppended();
-    writer->EncodeAppendedDataOff();  // raw, as relrad writes: base64 text arrays are refused
-    ASSERT_EQ(writer->Write(), 1);
+    test::rewrite_solution(in, out, [](vtkPolyData* poly) {
+      vtkDoubleArray::SafeDownCast(poly->GetFieldData()->GetAbstractArray("relrad_format_version"))
+          ->SetValue(0, 2.0);
+    });
   }
 
   static TempFolder* folder;

@@ -33,6 +33,7 @@
 #include "io/solution_file.hpp"
 #include "mesh/primitives.hpp"
 #include "radiosity/cie.hpp"
+#include "test_vtk_rewrite.hpp"
 
 namespace relrad {
 namespace {
@@ -476,20 +477,7 @@ TEST(SolutionFile, DamagedFilesGiveInputErrors) {
   expect_input_error(dir / "foreign.vtp", "not a relrad solution file");
 }
 
-/// Read in, let edit change the data set, write to out (as another program could).
-void rewrite(const fs::path& in, const fs::path& out, const std::function<void(vtkPolyData*)>& edit) {
-  auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
-  reader->SetFileName(in.c_str());
-  reader->Update();
-  vtkSmartPointer<vtkPolyData> poly = reader->GetOutput();
-  edit(poly);
-  auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-  writer->SetInputData(poly);
-  writer->SetFileName(out.c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();  // raw, as ParaView saves: base64 text arrays are refused
-  ASSERT_EQ(writer->Write(), 1);
-}
+using test::rewrite_solution;
 
 TEST(SolutionFile, WrongContentsGiveInputErrors) {
   const TestFolder folder("contents");
@@ -497,18 +485,18 @@ TEST(SolutionFile, WrongContentsGiveInputErrors) {
   const fs::path good = dir / "good.vtp";
   write_solution(good, make_solution());
 
-  rewrite(good, dir / "v2.vtp", [](vtkPolyData* p) {
+  rewrite_solution(good, dir / "v2.vtp", [](vtkPolyData* p) {
     vtkDoubleArray::SafeDownCast(p->GetFieldData()->GetAbstractArray("relrad_format_version"))
         ->SetValue(0, 2.0);
   });
   expect_input_error(dir / "v2.vtp", "format version 2");
   expect_input_error(dir / "v2.vtp", "reads version 1");
 
-  rewrite(good, dir / "no_reflected.vtp",
+  rewrite_solution(good, dir / "no_reflected.vtp",
           [](vtkPolyData* p) { p->GetCellData()->RemoveArray("reflected"); });
   expect_input_error(dir / "no_reflected.vtp", "cell data/reflected: missing");
 
-  rewrite(good, dir / "short_emission.vtp", [](vtkPolyData* p) {
+  rewrite_solution(good, dir / "short_emission.vtp", [](vtkPolyData* p) {
     auto a = vtkSmartPointer<vtkFloatArray>::New();
     a->SetName("emission");
     a->SetNumberOfComponents(3);
@@ -518,7 +506,7 @@ TEST(SolutionFile, WrongContentsGiveInputErrors) {
   });
   expect_input_error(dir / "short_emission.vtp", "cell data/emission: has");
 
-  rewrite(good, dir / "two.vtp", [](vtkPolyData* p) {
+  rewrite_solution(good, dir / "two.vtp", [](vtkPolyData* p) {
     p->GetCellData()->RemoveArray("luminance");
     p->GetFieldData()->RemoveArray("bin_edges_nm");
   });
@@ -543,7 +531,7 @@ TEST(SolutionFile, WrongContentsGiveInputErrors) {
   }
 
   // A changed value that VTK reads happily: only the content checksum can notice.
-  rewrite(good, dir / "edited.vtp", [](vtkPolyData* p) {
+  rewrite_solution(good, dir / "edited.vtp", [](vtkPolyData* p) {
     auto* a = vtkFloatArray::SafeDownCast(p->GetCellData()->GetArray("reflected"));
     a->SetComponent(3, 2, a->GetComponent(3, 2) * 1.5 + 1.0);
   });

@@ -12,8 +12,10 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "io/solution_file.hpp"
 #include "test_robust_support.hpp"
 
 namespace relrad {
@@ -130,9 +132,23 @@ TEST_F(ViewCli, ProbeLookAtSeesTheScenePointWhereAberrationPutsIt) {
   const Eigen::Vector3d d_scene = (point - eye).normalized();
   // 1e-5: the point is given to 6 decimals on the command line.
   EXPECT_LT((vec(j.at("direction_scene")) - d_scene).norm(), 1e-5);
-  // Patches are flat facets of the sphere (300 patches: ~0.2 m), so the hit lies inside the
-  // sphere by at most the sagitta of a facet, a few mm; 0.02 m bounds it.
-  EXPECT_LT((vec(j.at("hit").at("point_m")) - point).norm(), 0.02);
+  // Patches are flat facets inscribed in the sphere: the hit lies on the ray to the point, and
+  // inside the sphere by at most the depth of the deepest facet, 1 - sqrt(1 - R^2) for its
+  // circumradius R (measured on the solution's own mesh).
+  const Eigen::Vector3d hit = vec(j.at("hit").at("point_m"));
+  EXPECT_LT((hit - eye).cross(d_scene).norm(), 1e-5);
+  const Solution solved = read_solution(solution());
+  double deepest = 0.0;
+  for (int f = 0; f < solved.scene.mesh.face_count(); ++f) {
+    const auto [a, b, c] = solved.scene.mesh.triangle(f);
+    const Eigen::Vector3d pa = solved.scene.mesh.point(a), pb = solved.scene.mesh.point(b),
+                          pc = solved.scene.mesh.point(c);
+    const double twice_area = (pb - pa).cross(pc - pa).norm();
+    const double r = (pb - pa).norm() * (pc - pb).norm() * (pa - pc).norm() / (2.0 * twice_area);
+    deepest = std::max(deepest, 1.0 - std::sqrt(std::max(0.0, 1.0 - r * r)));
+  }
+  EXPECT_LE(hit.norm(), 1.0 + 1e-6);  // float vertices and ray distances: ~1e-7 m
+  EXPECT_GE(hit.norm(), 1.0 - deepest - 1e-6);
   const Eigen::Vector3d d_observer = vec(j.at("direction_observer"));
   EXPECT_GT((d_observer - d_scene).norm(), 0.1);  // aberration moved it
   const double gamma = 1.0 / std::sqrt(1.0 - beta.squaredNorm());
