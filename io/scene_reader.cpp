@@ -56,9 +56,9 @@ struct MeshingChoice {
 class SceneReader {
  public:
   SceneReader(const std::string& display_name, const std::filesystem::path& base_dir,
-              Diagnostics& diagnostics)
+              Diagnostics& diagnostics, const SceneLimits& limits)
       : m_checker(display_name, diagnostics), m_spectra(m_checker, base_dir),
-        m_base_dir(base_dir) {}
+        m_base_dir(base_dir), m_limits(limits) {}
 
   void read(const nlohmann::json& root, Scene& scene);
 
@@ -81,6 +81,7 @@ class SceneReader {
   JsonChecker m_checker;
   SpectrumReader m_spectra;
   std::filesystem::path m_base_dir;
+  SceneLimits m_limits;
   std::map<std::string, int> m_material_index;
   std::vector<bool> m_material_used;
   std::vector<std::string> m_material_pointer;
@@ -168,7 +169,7 @@ WavelengthGrid SceneReader::read_grid(const JsonNode& root) {
 
 MeshingChoice SceneReader::read_meshing(const JsonNode& root) {
   MeshingChoice choice;
-  choice.options.patch_count = 10000;
+  choice.options.patch_count = m_limits.default_patch_count;
   const auto node = m_checker.member(root, "meshing", false);
   if (!node || !m_checker.expect_object(*node)) return choice;
   m_checker.check_keys(*node, {"patch_size", "patch_count", "sharp_angle_deg"});
@@ -178,7 +179,7 @@ MeshingChoice SceneReader::read_meshing(const JsonNode& root) {
     choice.patch_size_m = *size;
     choice.options.patch_count = 0;
   }
-  if (const auto count = m_checker.integer(*node, "patch_count", false, between(1, max_patch_count)))
+  if (const auto count = m_checker.integer(*node, "patch_count", false, between(1, m_limits.max_patch_count)))
     choice.options.patch_count = *count;
   if (const auto angle = m_checker.number(*node, "sharp_angle_deg", false, between(0.0, 180.0)))
     choice.options.sharp_angle_deg = *angle;
@@ -472,25 +473,25 @@ void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
     if (p.patch_size_m > 0.0) {
       const double n = p.area_m2 / (per_patch * p.patch_size_m * p.patch_size_m);
       total += n;
-      if (n > max_patch_count)
+      if (n > m_limits.max_patch_count)
         m_checker.error(pointer_append(p.pointer, "patch_size"),
                         "patch_size " + format_number(p.patch_size_m) + " m would make about " +
                             format_number(std::round(n)) + " patches of this shape (at most " +
-                            format_number(max_patch_count) + "): raise it");
+                            format_number(m_limits.max_patch_count) + "): raise it");
     } else if (meshing.patch_size_m > 0.0) {
       global_patches += p.area_m2 / (per_patch * meshing.patch_size_m * meshing.patch_size_m);
     }
   }
   total += global_patches;
-  if (global_patches > max_patch_count)
+  if (global_patches > m_limits.max_patch_count)
     m_checker.error("/meshing/patch_size",
                     "patch_size " + format_number(meshing.patch_size_m) + " m would make about " +
                         format_number(std::round(global_patches)) + " patches (at most " +
-                        format_number(max_patch_count) + "): raise it or use patch_count");
-  else if (total > max_patch_count && !m_checker.diagnostics().has_errors())
+                        format_number(m_limits.max_patch_count) + "): raise it or use patch_count");
+  else if (total > m_limits.max_patch_count && !m_checker.diagnostics().has_errors())
     m_checker.error("/meshing", "the shapes' patch sizes would make about " +
                                     format_number(std::round(total)) + " patches (at most " +
-                                    format_number(max_patch_count) + "): raise them");
+                                    format_number(m_limits.max_patch_count) + "): raise them");
 }
 
 void SceneReader::check_emitters(const Scene& scene) {
@@ -522,12 +523,13 @@ std::string fnv1a_hex(std::string_view bytes) {
 }
 
 Scene load_scene_text(std::string_view text, const std::string& display_name,
-                      const std::filesystem::path& base_dir, Diagnostics& diagnostics) {
+                      const std::filesystem::path& base_dir, Diagnostics& diagnostics,
+                      const SceneLimits& limits) {
   Scene scene;
   scene.source_file = display_name;
   scene.source_hash = fnv1a_hex(text);
   if (const auto root = parse_json_text(text, display_name, diagnostics)) {
-    SceneReader reader(display_name, base_dir, diagnostics);
+    SceneReader reader(display_name, base_dir, diagnostics, limits);
     reader.read(*root, scene);
   }
   if (diagnostics.has_errors()) throw InputError(diagnostics);

@@ -22,6 +22,15 @@ inline constexpr int max_bin_count = 4096;
 /// "patch_size"): more would exhaust memory in meshing and in the solve.
 inline constexpr int max_patch_count = 10000000;
 
+/// Bounds on the work a scene may ask for. The defaults are relrad's; the fuzz target lowers
+/// them so that every input is meshed in bounded time (a sanitizer build meshes 10,000 patches
+/// in tens of seconds). A scene over a bound gets an error naming the setting.
+struct SceneLimits {
+  int max_patch_count = relrad::max_patch_count;
+  /// Patch count when the scene sets neither meshing.patch_count nor meshing.patch_size.
+  int default_patch_count = 10000;
+};
+
 /// Load the scene file: parse, check everything, read the mesh and spectrum files it names
 /// (paths relative to its folder) and mesh all surfaces. Every problem found is added to
 /// diagnostics; if any is an error, throws InputError carrying all of them. Warnings are kept in
@@ -31,7 +40,8 @@ Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics);
 /// The same for scene text already in memory; display_name names it in messages and base_dir
 /// resolves the files it names.
 Scene load_scene_text(std::string_view text, const std::string& display_name,
-                      const std::filesystem::path& base_dir, Diagnostics& diagnostics);
+                      const std::filesystem::path& base_dir, Diagnostics& diagnostics,
+                      const SceneLimits& limits = {});
 
 /// FNV-1a 64-bit hash of bytes as 16 lower-case hex digits: identifies a scene file version in
 /// output metadata. Not cryptographic.

@@ -29,12 +29,15 @@ std::vector<fs::path> inputs(const std::string& target) {
 }
 
 TEST(FuzzCorpus, SceneInputsGiveASceneOrAnInputError) {
+  SceneLimits limits;  // as fuzz_scene reads them
+  limits.max_patch_count = 1000;
+  limits.default_patch_count = 300;
   for (const fs::path& file : inputs("scene")) {
     SCOPED_TRACE(file.string());
     Diagnostics diagnostics;
     try {
       load_scene_text(read_bytes(file), "fuzz.json", fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/bad",
-                      diagnostics);
+                      diagnostics, limits);
     } catch (const InputError&) {
       EXPECT_TRUE(diagnostics.has_errors());
     }

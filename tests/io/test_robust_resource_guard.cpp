@@ -77,5 +77,28 @@ TEST(ResourceGuard, TinyPatchSizeIsRefusedBeforeMeshing) {
   }
 }
 
+// The fuzz target's bounds: the default patch count is lowered, and counts or patch sizes over
+// the maximum are errors at the setting (before meshing).
+TEST(ResourceGuard, SceneLimitsBoundThePatchCount) {
+  SceneLimits limits;
+  limits.max_patch_count = 1000;
+  limits.default_patch_count = 300;
+  const std::string shapes = R"("materials": {"m": {"reflectance": 0.5, "emission": 1}},
+      "shapes": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "m"}]})";
+  Diagnostics ok;
+  const Scene scene = load_scene_text(R"({"format_version": 1, )" + shapes, "s.json", ".", ok, limits);
+  // patch_count is met within 5% (mesh/build_patch_mesh.cpp).
+  EXPECT_NEAR(scene.mesh.face_count(), 300, 0.05 * 300);
+  for (const char* meshing : {R"("meshing": {"patch_count": 5000}, )", R"("meshing": {"patch_size": 0.05}, )"}) {
+    Diagnostics d;
+    EXPECT_THROW(load_scene_text(std::string(R"({"format_version": 1, )") + meshing + shapes, "s.json",
+                                 ".", d, limits),
+                 InputError);
+    ASSERT_EQ(d.error_count(), 1) << meshing;
+    EXPECT_TRUE(d.all()[0].place == "/meshing/patch_count" || d.all()[0].place == "/meshing/patch_size")
+        << d.all()[0].place;
+  }
+}
+
 }  // namespace
 }  // namespace relrad
