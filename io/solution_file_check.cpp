@@ -1,6 +1,7 @@
 // The checks made before VTK reads a solution file (see check_solution_file): VTK 9.1 trusts
 // declared counts and sizes, so a damaged or hostile file must be refused here, in plain words.
 #include <algorithm>
+#include <cctype>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,8 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <vtkLZ4DataCompressor.h>
 #include <vtkLZMADataCompressor.h>
@@ -198,6 +201,59 @@ std::string xml_part(std::ifstream& in, std::uintmax_t size) {
 }
 
 
+/// Which element may hold which, in the XML of a PolyData file as VTK writes it (ParaView adds
+/// InformationKey/Value inside arrays).
+bool allowed_in(const std::string& element, const std::string& parent) {
+  static const std::map<std::string, std::vector<std::string>> parents = {
+      {"VTKFile", {""}},
+      {"PolyData", {"VTKFile"}},
+      {"AppendedData", {"VTKFile"}},
+      {"Piece", {"PolyData"}},
+      {"FieldData", {"PolyData", "Piece"}},
+      {"PointData", {"Piece"}}, {"CellData", {"Piece"}}, {"Points", {"Piece"}},
+      {"Verts", {"Piece"}}, {"Lines", {"Piece"}}, {"Strips", {"Piece"}}, {"Polys", {"Piece"}},
+      {"DataArray", {"FieldData", "PointData", "CellData", "Points", "Verts", "Lines", "Strips", "Polys"}},
+      {"Array", {"FieldData", "PointData", "CellData", "Points", "Verts", "Lines", "Strips", "Polys"}},
+      {"InformationKey", {"DataArray", "Array"}},
+      {"Value", {"InformationKey"}}};
+  const auto it = parents.find(element);
+  return it != parents.end() &&
+         std::find(it->second.begin(), it->second.end(), parent) != it->second.end();
+}
+
+/// VTK 9.1 reads every element inside FieldData, PointData, ... as an array and dereferences
+/// the null array it makes of anything else (SEGV in ReadXMLInformation for a "<DataArr"
+/// element, found by fuzz_solution). So the XML part's nesting is checked up to AppendedData.
+void check_structure(const fs::path& file, const std::string& xml) {
+  std::vector<std::string> open;
+  for (std::size_t at = xml.find('<'); at != std::string::npos; at = xml.find('<', at + 1)) {
+    if (xml.compare(at, 2, "<?") == 0 || xml.compare(at, 2, "<!") == 0) continue;
+    const bool closing = xml.compare(at, 2, "</") == 0;
+    const std::size_t from = at + (closing ? 2 : 1);
+    std::size_t to = from;
+    while (to < xml.size() && (std::isalnum(static_cast<unsigned char>(xml[to])) || xml[to] == '_'))
+      ++to;
+    const std::string name = xml.substr(from, std::min<std::size_t>(to - from, 40));
+    const std::string parent = open.empty() ? "" : open.back();
+    if (closing) {
+      if (name != parent) fail_input(file, "corrupted: </" + name + "> closes <" + parent + ">");
+      open.pop_back();
+      continue;
+    }
+    if (!allowed_in(name, parent))
+      fail_input(file, "corrupted: unexpected element <" + name + "> in <" + parent + ">");
+    if (name == "AppendedData") return;  // raw bytes follow
+    // The tag ends at the first '>' outside quotes; "/>" closes it at once.
+    bool quoted = false;
+    std::size_t end = to;
+    for (; end < xml.size() && (quoted || xml[end] != '>'); ++end)
+      if (xml[end] == '"') quoted = !quoted;
+    if (end >= xml.size()) fail_input(file, "corrupted: the tag <" + name + " is not closed");
+    if (xml[end - 1] != '/') open.push_back(name);
+    at = end;
+  }
+}
+
 /// VTK 9.1's XML reader trusts the XML part: it dereferences a null array (SEGV in
 /// ReadXMLInformation) for a type it does not know ("Float65", found by fuzz_solution), and its
 /// String reader (vtkXMLReader::ReadArrayValues) overruns a heap buffer when a String array's
@@ -206,6 +262,7 @@ std::string xml_part(std::ifstream& in, std::uintmax_t size) {
 /// declared values, each String array decompressed and its values counted.
 void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) {
   const std::string xml = xml_part(in, size);
+  check_structure(file, xml);
   VtkMessages quiet;  // a failing decompressor reports to VTK's output window: not to stderr
   const std::size_t root = xml.find("<VTKFile"), root_end = xml.find('>', root);
   Appended a;

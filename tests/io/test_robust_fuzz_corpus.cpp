@@ -86,6 +86,19 @@ TEST(FuzzCorpus, UnknownArrayTypeIsCorruptionNotACrash) {
   }
 }
 
+// fuzz_solution: a "<DataArr apetyy=...>" element in FieldData made VTK 9.1 dereference the
+// null array it made of it; the nesting of the XML part is now checked element by element.
+TEST(FuzzCorpus, UnexpectedElementIsCorruptionNotACrash) {
+  try {
+    read_solution(corpus / "solution/regression-unknown-element.vtp");
+    FAIL() << "read without error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unexpected element <DataArr> in <FieldData>"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // fuzz_solution: field-data String arrays not matching their appended data (a String array of
 // 1 tuple over 8 NUL bytes) made VTK 9.1's vtkXMLReader::ReadArrayValues overrun a heap buffer
 // (relrad probe/view: SIGSEGV). check_solution_file now counts each String array's values.
