@@ -119,10 +119,10 @@ void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
   app.add_option("--look-at", a.look_at, "Scene point x,y,z (m) at the image centre")->delimiter(',');
   app.add_option("--forward", a.forward, "Viewing direction of the image centre, observer frame")->delimiter(',');
   app.add_option("--up", a.up, "Up direction, observer frame")->delimiter(',');
-  app.add_option("--fov", a.fov_deg, "Vertical field of view, degrees in (0, 180)");
-  app.add_option("--size", a.size, "Image size WIDTHxHEIGHT in pixels");
-  app.add_option("--spp", a.spp, "Samples per pixel (stratified jitter)");
-  app.add_option("--seed", a.seed, "Seed of the pixel jitter");
+  a.camera_options = {app.add_option("--fov", a.fov_deg, "Vertical field of view, degrees in (0, 180)"),
+                      app.add_option("--size", a.size, "Image size WIDTHxHEIGHT in pixels"),
+                      app.add_option("--spp", a.spp, "Samples per pixel (stratified jitter)"),
+                      app.add_option("--seed", a.seed, "Seed of the pixel jitter")};
 }
 
 CameraSpec observer_spec(const ObserverArgs& a) {
@@ -136,10 +136,14 @@ CameraSpec observer_spec(const ObserverArgs& a) {
     spec.look_at_m.reset();
   }
   if (!a.up.empty()) spec.up = vector_option(a.up, "--up");
-  if (a.observer_file.empty() || a.fov_deg != 40.0) spec.vertical_fov_deg = a.fov_deg;
-  if (a.observer_file.empty() || a.size != "640x480") parse_size(a.size, spec.width, spec.height, "--size");
-  if (a.observer_file.empty() || a.spp != 1) spec.samples_per_pixel = a.spp;
-  if (a.observer_file.empty() || a.seed != 0) spec.seed = a.seed;
+  // Without an observer file every value (given or default) applies; with one, only those given.
+  auto applies = [&](int k) {
+    return a.observer_file.empty() || (a.camera_options[k] && a.camera_options[k]->count() > 0);
+  };
+  if (applies(0)) spec.vertical_fov_deg = a.fov_deg;
+  if (applies(1)) parse_size(a.size, spec.width, spec.height, "--size");
+  if (applies(2)) spec.samples_per_pixel = a.spp;
+  if (applies(3)) spec.seed = a.seed;
   if (!(spec.beta.norm() < 1.0))
     throw CLI::ValidationError("--beta", "|beta| must be < 1 (the speed of light is 1)");
   if (!(spec.vertical_fov_deg > 0.0 && spec.vertical_fov_deg < 180.0))

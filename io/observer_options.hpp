@@ -1,6 +1,7 @@
 // Observer and camera options shared by `relrad view`, `probe` and `fly`.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -23,6 +24,9 @@ struct ObserverArgs {
   int spp = 1;
   unsigned long long seed = 0;
   int threads = 0;  ///< TBB worker threads, 0 = all cores
+  /// --fov, --size, --spp, --seed as registered by add_observer_options (null if not): with an
+  /// observer file, only those given on the command line override it, even at their defaults.
+  std::array<CLI::Option*, 4> camera_options{};
 };
 
 /// A 3-vector option's values (x,y,z), or CLI::ValidationError naming option (a usage error):

@@ -83,6 +83,21 @@ TEST_F(ViewCli, ExrHasChannelsAndMetadata) {
     EXPECT_NE(info.output.find(attribute), std::string::npos) << attribute << "\n" << info.output;
 }
 
+TEST_F(ViewCli, CommandLineOverridesTheObserverFileEvenAtDefaults) {
+  std::ofstream(file("obs.json")) << R"({"position": [0.1, 0, 0], "forward": [1, 0, 0],
+                                        "size": "16x12", "spp": 2, "fov_deg": 70})";
+  // Only the file: its size.
+  ASSERT_EQ(relrad("view " + solution() + " --observer " + file("obs.json") + " -q -o " +
+                   file("o1.exr")).exit_code, 0);
+  // --size and --spp given at their default values still override the file.
+  ASSERT_EQ(relrad("view " + solution() + " --observer " + file("obs.json") +
+                   " --size 640x480 --spp 1 -q -o " + file("o2.exr")).exit_code, 0);
+  const CliRun file_only = run_command("oiiotool --info " + file("o1.exr"));
+  const CliRun overridden = run_command("oiiotool --info " + file("o2.exr"));
+  EXPECT_NE(file_only.output.find("16 x   12"), std::string::npos) << file_only.output;
+  EXPECT_NE(overridden.output.find("640 x  480"), std::string::npos) << overridden.output;
+}
+
 TEST_F(ViewCli, ModeIsRecordedAndPngIsEightBitSrgb) {
   const CliRun view = relrad("view " + solution() + observer + "--mode chang1996 -q -o " +
                              file("x.png") + " -o " + file("y.exr"));
