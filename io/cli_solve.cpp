@@ -47,7 +47,8 @@ void print_report(const Solution& solution, const std::filesystem::path& output)
             << "  time: form factors " << r.form_factor_seconds << " s, solve " << r.solve_seconds
             << " s, total " << r.total_seconds << " s; peak memory " << r.peak_memory_mb << " MB\n"
             << "  power: emitted " << r.emitted_w << " W, absorbed " << r.absorbed_w
-            << " W, escaped " << r.escaped_w << " W\n"
+            << " W (" << r.absorbed_back_w << " W of it on back sides), escaped " << r.escaped_w
+            << " W\n"
             << "wrote " << output.string() << '\n';
 }
 

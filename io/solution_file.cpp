@@ -55,6 +55,7 @@ constexpr SolutionArrayUnit units_table[] = {
     {"material_reflectance", "field", "1 (JSON)"},
     {"solver_emitted_w", "field", "W (summed over the bins)"},
     {"solver_absorbed_w", "field", "W (summed over the bins)"},
+    {"solver_absorbed_back_w", "field", "W (of solver_absorbed_w: on back sides, summed over the bins)"},
     {"solver_escaped_w", "field", "W (summed over the bins)"},
     {"solver_residual", "field", "1 (relative to the emitted power)"},
     {"time_form_factors_s", "field", "s"},
@@ -281,6 +282,7 @@ void add_report_fields(vtkFieldData* fd, const SolverReport& r) {
   add_number(fd, "peak_memory_mb", r.peak_memory_mb);
   add_number(fd, "solver_emitted_w", r.emitted_w);
   add_number(fd, "solver_absorbed_w", r.absorbed_w);
+  add_number(fd, "solver_absorbed_back_w", r.absorbed_back_w);
   add_number(fd, "solver_escaped_w", r.escaped_w);
 }
 

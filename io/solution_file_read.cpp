@@ -237,6 +237,7 @@ void SolutionReader::read_report(SolverReport& r) {
   get("peak_memory_mb", r.peak_memory_mb);
   get("solver_emitted_w", r.emitted_w);
   get("solver_absorbed_w", r.absorbed_w);
+  get("solver_absorbed_back_w", r.absorbed_back_w);
   get("solver_escaped_w", r.escaped_w);
 }
 

@@ -122,6 +122,7 @@ Solution make_solution(unsigned seed = 7) {
   r.emitted_w = 12.5;
   r.absorbed_w = 12.25;
   r.escaped_w = 0.125;
+  r.absorbed_back_w = 0.0625;
   return s;
 }
 
@@ -202,6 +203,7 @@ TEST(SolutionFile, RoundTripIsExact) {
   EXPECT_EQ(p.emitted_w, q.emitted_w);
   EXPECT_EQ(p.absorbed_w, q.absorbed_w);
   EXPECT_EQ(p.escaped_w, q.escaped_w);
+  EXPECT_EQ(p.absorbed_back_w, q.absorbed_back_w);
   EXPECT_EQ(folder_entries(dir), std::vector<std::string>{"s.vtp"});  // no temporary left
 }
 
