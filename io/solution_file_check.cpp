@@ -263,6 +263,10 @@ void check_structure(const fs::path& file, const std::string& xml) {
 void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) {
   const std::string xml = xml_part(in, size);
   check_structure(file, xml);
+  // Said first: for another program's file the layout checks below would only confuse.
+  if (xml.find("Name=\"relrad_format_version\"") == std::string::npos)
+    fail_input(file, "not a relrad solution file: a VTK PolyData file without the "
+                     "relrad_format_version field");
   VtkMessages quiet;  // a failing decompressor reports to VTK's output window: not to stderr
   const std::size_t root = xml.find("<VTKFile"), root_end = xml.find('>', root);
   Appended a;
@@ -270,8 +274,9 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
   a.width = attribute(xml, root, root_end, "header_type") == "UInt64" ? 8 : 4;
   a.compressor = compressor_named(file, attribute(xml, root, root_end, "compressor"));
   const std::size_t appended = xml.find("<AppendedData");
-  // Only raw appended data (what relrad writes) is measured here; a file rewritten by another
-  // VTK program (base64 or inline data) gets the type check only.
+  // Only raw appended data (what relrad writes, and ParaView saves by default) is read: VTK 9.1
+  // allocates what inline or base64 data declare before checking it (and reads damaged text
+  // arrays there out of bounds, found by fuzz_solution), and its headers are measured here.
   const bool raw = appended != std::string::npos &&
                    attribute(xml, appended, xml.find('>', appended), "encoding") == "raw";
   a.data = xml.size();
@@ -287,14 +292,13 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
                              "\"");
       const std::string name =
           "the data array \"" + attribute(xml, at, end, "Name").value_or("").substr(0, 40) + "\"";
-      const bool appended_here = raw && attribute(xml, at, end, "format") == "appended";
-      // Text arrays are only read from the layout relrad writes, where they are measured below:
-      // VTK 9.1 reads damaged inline or base64 text arrays out of bounds (found by fuzz_solution).
-      if (*type == "String" && !appended_here)
+      // VTK reads an array from the appended data when it has an offset, whatever its format
+      // attribute says (an array whose format was erased had its huge block header trusted:
+      // fuzz_solution, out of memory).
+      if (!raw || !attribute(xml, at, end, "offset"))
         fail_input(file, "corrupted or re-encoded: " + name +
-                             " (text) is not in raw appended data, the layout relrad writes and "
-                             "reads; save with appended data and base64 encoding off");
-      if (!appended_here) continue;
+                             " is not in raw appended data, the layout relrad writes and reads; "
+                             "save with appended data and base64 encoding off");
       const auto offset = count_of(attribute(xml, at, end, "offset"));
       if (!offset) fail_input(file, "corrupted: " + name + " has no valid offset");
       const auto values = expected_values(file, xml, at, end);

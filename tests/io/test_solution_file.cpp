@@ -519,17 +519,19 @@ TEST(SolutionFile, WrongContentsGiveInputErrors) {
     EXPECT_NE(std::string(e.what()).find("bin_edges_nm"), std::string::npos) << e.what();
   }
 
-  // Re-saved by a program with VTK's default encoding (base64): text arrays there are refused,
-  // with the way out in the message.
-  {
+  // Re-saved by a program with VTK's default encoding (base64) or as inline text: refused (VTK
+  // 9.1 allocates what such data declare before checking it), with the way out in the message.
+  for (const bool ascii : {false, true}) {
     auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
     reader->SetFileName(good.c_str());
     reader->Update();
     auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
     writer->SetInputData(reader->GetOutput());
-    writer->SetFileName((dir / "base64.vtp").c_str());
+    if (ascii) writer->SetDataModeToAscii();
+    const fs::path out = dir / (ascii ? "ascii.vtp" : "base64.vtp");
+    writer->SetFileName(out.c_str());
     ASSERT_EQ(writer->Write(), 1);
-    expect_input_error(dir / "base64.vtp", "not in raw appended data");
+    expect_input_error(out, "not in raw appended data");
   }
 
   // A changed value that VTK reads happily: only the content checksum can notice.
