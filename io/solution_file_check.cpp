@@ -236,7 +236,8 @@ void check_structure(const fs::path& file, const std::string& xml) {
     const std::string name = xml.substr(from, std::min<std::size_t>(to - from, 40));
     const std::string parent = open.empty() ? "" : open.back();
     if (closing) {
-      if (name != parent) fail_input(file, "corrupted: </" + name + "> closes <" + parent + ">");
+      if (open.empty() || name != parent)
+        fail_input(file, "corrupted: </" + name + "> closes <" + parent + ">");
       open.pop_back();
       continue;
     }
