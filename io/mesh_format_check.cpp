@@ -19,8 +19,8 @@ bool is_count(const std::string& text) {
 /// A scalar type name of the PLY format.
 bool ply_type(const std::string& name) {
   static const std::set<std::string> types = {
-      "char",  "uchar", "short",  "ushort", "int",    "uint",   "float",   "double",
-      "int8",  "uint8", "int16",  "uint16", "int32",  "uint32", "float32", "float64"};
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
   return types.count(name) > 0;
 }
 
@@ -34,7 +34,8 @@ bool check_ply_header(const std::string& bytes, const std::string& display_name,
   std::istringstream in(bytes);
   std::string line;
   auto fail = [&](int number, const std::string& message) {
-    diagnostics.error(display_name, number > 0 ? std::to_string(number) : "", "PLY header: " + message);
+    diagnostics.error(display_name, number > 0 ? std::to_string(number) : "",
+                      "PLY header: " + message);
     return false;
   };
   for (int number = 1; std::getline(in, line); ++number) {
@@ -61,9 +62,10 @@ bool check_ply_header(const std::string& bytes, const std::string& display_name,
       // "property list uchar" (no second type, no name) also made OpenMesh loop (fuzz_mesh).
       const bool list = f.size() == 5 && f[1] == "list" && ply_type(f[2]) && ply_type(f[3]);
       if (!(f.size() == 3 && ply_type(f[1])) && !list)
-        return fail(number, "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
-                            "with PLY types (char, uchar, short, ushort, int, uint, float, "
-                            "double, int8 ... float64)");
+        return fail(number,
+                    "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
+                    "with PLY types (char, uchar, short, ushort, int, uint, float, "
+                    "double, int8 ... float64)");
     } else if (key != "comment" && key != "obj_info") {
       return fail(number, "unknown keyword \"" + key.substr(0, 40) + "\"");
     }
@@ -71,18 +73,20 @@ bool check_ply_header(const std::string& bytes, const std::string& display_name,
   return fail(0, "no end_header line");
 }
 
-
 namespace {
 
 /// What an OFF keyword ([ST][C][N]OFF) adds to each vertex and face, as OpenMesh 9 reads them.
 struct OffLayout {
   bool texcoords = false, colours = false, normals = false, binary = false;
   /// Bytes per vertex in BINARY: xyz floats, normal floats, colour as 3 ints, uv floats.
-  std::size_t vertex_bytes() const { return 12 + (normals ? 12 : 0) + (colours ? 12 : 0) + (texcoords ? 8 : 0); }
+  std::size_t vertex_bytes() const {
+    return 12 + (normals ? 12 : 0) + (colours ? 12 : 0) + (texcoords ? 8 : 0);
+  }
 };
 
 std::string line_of(const std::string& bytes, std::size_t offset) {
-  return std::to_string(1 + std::count(bytes.begin(), bytes.begin() + std::min(offset, bytes.size()), '\n'));
+  return std::to_string(
+      1 + std::count(bytes.begin(), bytes.begin() + std::min(offset, bytes.size()), '\n'));
 }
 
 // A corner count above this cannot be honest: in text every corner index takes at least a digit
@@ -96,15 +100,17 @@ bool check_text_faces(const std::string& bytes, const OffLayout& layout, const s
   std::string counts[3];
   in >> counts[0] >> counts[1] >> counts[2];
   if (!is_count(counts[0]) || !is_count(counts[1]) || !is_count(counts[2])) {
-    diagnostics.error(name, "2", "OFF header: the keyword line must be followed by three whole "
-                                 "numbers: vertices, faces, edges");
+    diagnostics.error(name, "2",
+                      "OFF header: the keyword line must be followed by three whole "
+                      "numbers: vertices, faces, edges");
     return false;
   }
   const double vertices = std::stod(counts[0]), faces = std::stod(counts[1]);
   if (vertices * 6.0 + faces * 8.0 > static_cast<double>(bytes.size())) {
-    diagnostics.error(name, "", "OFF header: it promises " + counts[0] + " vertices and " + counts[1] +
-                                    " faces, more than its " + std::to_string(bytes.size()) +
-                                    " bytes can hold");
+    diagnostics.error(name, "",
+                      "OFF header: it promises " + counts[0] + " vertices and " + counts[1] +
+                          " faces, more than its " + std::to_string(bytes.size()) +
+                          " bytes can hold");
     return false;
   }
   for (double v = 0; v < vertices && in; ++v) {  // coordinates, normals, then the rest of the line
@@ -116,11 +122,13 @@ bool check_text_faces(const std::string& bytes, const OffLayout& layout, const s
     if (!is_count(token) || std::stod(token) > limit) {
       const auto at = static_cast<std::size_t>(in.tellg()) - token.size();
       diagnostics.error(name, line_of(bytes, at),
-                        "OFF face " + std::to_string(static_cast<long long>(f)) + ": corner count \"" +
-                            token.substr(0, 40) + "\" is not a whole number the file can hold");
+                        "OFF face " + std::to_string(static_cast<long long>(f)) +
+                            ": corner count \"" + token.substr(0, 40) +
+                            "\" is not a whole number the file can hold");
       return false;
     }
-    for (long long k = std::stoll(token); k > 0 && in >> token; --k) {}
+    for (long long k = std::stoll(token); k > 0 && in >> token; --k) {
+    }
     if (layout.colours) std::getline(in, line);
   }
   return true;
@@ -137,22 +145,25 @@ bool check_binary_faces(const std::string& bytes, std::size_t pos, const OffLayo
   };
   std::uint64_t vertices = 0, faces = 0, edges = 0;
   if (!read_u32(vertices) || !read_u32(faces) || !read_u32(edges)) {
-    diagnostics.error(name, "", "OFF header: BINARY data ends before the vertex, face and edge counts");
+    diagnostics.error(name, "",
+                      "OFF header: BINARY data ends before the vertex, face and edge counts");
     return false;
   }
   if (vertices * layout.vertex_bytes() + faces * 16 > bytes.size() - pos) {
-    diagnostics.error(name, "", "OFF header: it promises " + std::to_string(vertices) + " vertices and " +
-                                    std::to_string(faces) + " faces, more than its " +
-                                    std::to_string(bytes.size()) + " bytes can hold");
+    diagnostics.error(name, "",
+                      "OFF header: it promises " + std::to_string(vertices) + " vertices and " +
+                          std::to_string(faces) + " faces, more than its " +
+                          std::to_string(bytes.size()) + " bytes can hold");
     return false;
   }
   pos += vertices * layout.vertex_bytes();
   std::uint64_t corners = 0;
   for (std::uint64_t f = 0; f < faces && read_u32(corners); ++f) {
     if (corners > (bytes.size() - pos) / 4) {
-      diagnostics.error(name, "", "OFF face " + std::to_string(f) + " (byte " + std::to_string(pos - 4) +
-                                      "): corner count " + std::to_string(corners) +
-                                      ", more than the rest of the file can hold");
+      diagnostics.error(name, "",
+                        "OFF face " + std::to_string(f) + " (byte " + std::to_string(pos - 4) +
+                            "): corner count " + std::to_string(corners) +
+                            ", more than the rest of the file can hold");
       return false;
     }
     pos += corners * 4;
@@ -180,8 +191,9 @@ bool check_off_file(const std::string& bytes, const std::string& display_name,
   if (has(p, "C")) layout.colours = true, ++p;
   if (has(p, "N")) layout.normals = true, ++p;
   if (!has(p, "OFF")) {
-    diagnostics.error(display_name, "1", "OFF header: the file must start with \"OFF\" (or COFF, "
-                                         "NOFF, CNOFF, STOFF, with \" BINARY\" for binary data)");
+    diagnostics.error(display_name, "1",
+                      "OFF header: the file must start with \"OFF\" (or COFF, "
+                      "NOFF, CNOFF, STOFF, with \" BINARY\" for binary data)");
     return false;
   }
   layout.binary = has(p + 4, "BINARY");
@@ -190,7 +202,8 @@ bool check_off_file(const std::string& bytes, const std::string& display_name,
     return false;
   }
   if (layout.binary)
-    return check_binary_faces(bytes, end_of_line == std::string::npos ? bytes.size() : end_of_line + 1,
+    return check_binary_faces(bytes,
+                              end_of_line == std::string::npos ? bytes.size() : end_of_line + 1,
                               layout, display_name, diagnostics);
   return check_text_faces(bytes, layout, display_name, diagnostics);
 }
