@@ -273,7 +273,11 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
       diagnostics.error(display_name, "", "the mesh has no faces");
     return parts;
   }
-  if (ext == ".ply" && bytes.starts_with("ply") && !check_ply_header(bytes, display_name, diagnostics))
+  // OpenMesh takes "PLY" in any case as the magic (an upper-case "PLY" header made it loop:
+  // fuzz_mesh), so the header check does too; other bytes get OpenMesh's own refusal.
+  const bool says_ply = bytes.size() >= 3 && std::tolower(bytes[0]) == 'p' &&
+                        std::tolower(bytes[1]) == 'l' && std::tolower(bytes[2]) == 'y';
+  if (ext == ".ply" && says_ply && !check_ply_header(bytes, display_name, diagnostics))
     return {};
   if (ext == ".off" && !check_off_file(bytes, display_name, diagnostics)) return {};
   OpenMeshLogCapture log;

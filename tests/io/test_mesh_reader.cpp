@@ -108,6 +108,23 @@ TEST(MeshReader, RefusesOffCornerCountsTheFileCannotHold) {
   EXPECT_EQ(d.all()[1].message, "OFF face 0: corner count \"-1\" is not a whole number the file can hold");
 }
 
+TEST(MeshReader, ChecksPlyHeadersWhateverTheCaseOfTheMagic) {
+  // OpenMesh 9 takes "PLY" as the magic too, and looped on a damaged header after it
+  // (fuzz_mesh, a timeout); a good upper-case header still reads.
+  const std::string body = "format ascii 1.0\nelement vertex 3\nproperty float x\n"
+                           "property float y\nproperty float z\nelement face 1\n"
+                           "property list uchar int vertex_indices\nend_header\n"
+                           "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const auto good = write_temp("upper.ply", "PLY\n" + body);
+  const auto bad = write_temp("upper_bad.ply", "PLY\nelement ' \xb0\n" + body);
+  Diagnostics d;
+  EXPECT_EQ(read_mesh_file(good, "upper.ply", d).size(), 1u);
+  EXPECT_FALSE(d.has_errors());
+  EXPECT_TRUE(read_mesh_file(bad, "upper_bad.ply", d).empty());
+  ASSERT_EQ(d.error_count(), 1);
+  EXPECT_EQ(d.all().back().place, "2");
+}
+
 TEST(MeshReader, WarnsAboutFacesOpenMeshCannotAdd) {
   // The second triangle names a vertex the file does not have.
   const auto path = write_temp("nm.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 9\n");
