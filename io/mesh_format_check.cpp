@@ -46,10 +46,8 @@ bool check_ply_header(const std::string& bytes, const std::string& display_name,
     if (f.empty()) return fail(number, "empty line");
     const std::string& key = f[0];
     if (number == 1) {
-      std::string magic = key;
-      std::transform(magic.begin(), magic.end(), magic.begin(),
-                     [](unsigned char c) { return std::tolower(c); });
-      if (magic != "ply" || f.size() != 1) return fail(number, "the first line must be \"ply\"");
+      if ((key != "ply" && key != "PLY") || f.size() != 1)
+        return fail(number, "the first line must be \"ply\"");
     } else if (key == "end_header") {
       return true;
     } else if (key == "format") {

@@ -273,10 +273,13 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
       diagnostics.error(display_name, "", "the mesh has no faces");
     return parts;
   }
-  // OpenMesh takes "PLY" in any case as the magic (an upper-case "PLY" header made it loop:
-  // fuzz_mesh), so the header check does too; other bytes get OpenMesh's own refusal.
-  const bool says_ply = bytes.size() >= 3 && std::tolower(bytes[0]) == 'p' &&
-                        std::tolower(bytes[1]) == 'l' && std::tolower(bytes[2]) == 'y';
+  // OpenMesh 9 reads a file as PLY when its first line, trimmed, is "ply" or "PLY" (an upper-case
+  // magic, or one after a space, skipped this check and OpenMesh looped: fuzz_mesh timeouts).
+  std::string magic = bytes.substr(0, std::min(bytes.find('\n'), std::size_t{64}));
+  const auto not_space = [](unsigned char c) { return !std::isspace(c); };
+  magic.erase(magic.begin(), std::find_if(magic.begin(), magic.end(), not_space));
+  magic.erase(std::find_if(magic.rbegin(), magic.rend(), not_space).base(), magic.end());
+  const bool says_ply = magic == "ply" || magic == "PLY";
   if (ext == ".ply" && says_ply && !check_ply_header(bytes, display_name, diagnostics))
     return {};
   if (ext == ".off" && !check_off_file(bytes, display_name, diagnostics)) return {};

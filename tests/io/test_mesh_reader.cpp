@@ -110,19 +110,23 @@ TEST(MeshReader, RefusesOffCornerCountsTheFileCannotHold) {
 
 TEST(MeshReader, ChecksPlyHeadersWhateverTheCaseOfTheMagic) {
   // OpenMesh 9 takes "PLY" as the magic too, and looped on a damaged header after it
-  // (fuzz_mesh, a timeout); a good upper-case header still reads.
+  // (fuzz_mesh, timeouts); a good upper-case header still reads.
   const std::string body = "format ascii 1.0\nelement vertex 3\nproperty float x\n"
                            "property float y\nproperty float z\nelement face 1\n"
                            "property list uchar int vertex_indices\nend_header\n"
                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   const auto good = write_temp("upper.ply", "PLY\n" + body);
   const auto bad = write_temp("upper_bad.ply", "PLY\nelement ' \xb0\n" + body);
+  // OpenMesh trims the magic line: " ply" counts too.
+  const auto spaced = write_temp("spaced.ply", " ply \nformat ascii 1.0\nelement vertex5");
   Diagnostics d;
   EXPECT_EQ(read_mesh_file(good, "upper.ply", d).size(), 1u);
   EXPECT_FALSE(d.has_errors());
   EXPECT_TRUE(read_mesh_file(bad, "upper_bad.ply", d).empty());
-  ASSERT_EQ(d.error_count(), 1);
-  EXPECT_EQ(d.all().back().place, "2");
+  EXPECT_TRUE(read_mesh_file(spaced, "spaced.ply", d).empty());
+  ASSERT_EQ(d.error_count(), 2);
+  EXPECT_EQ(d.all()[0].place, "2");
+  EXPECT_EQ(d.all()[1].place, "3");
 }
 
 TEST(MeshReader, WarnsAboutFacesOpenMeshCannotAdd) {
