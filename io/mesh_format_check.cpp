@@ -90,13 +90,76 @@ std::string line_of(const std::string& bytes, std::size_t offset) {
       1 + std::count(bytes.begin(), bytes.begin() + std::min(offset, bytes.size()), '\n'));
 }
 
-// A corner count above this cannot be honest: in text every corner index takes at least a digit
-// and a separator, in binary 4 bytes. OpenMesh 9 pushes that many corners without checking, so a
-// count of 2^32 - 1 (what an overlong number or "-1" becomes as unsigned) allocates 16 GiB.
+std::string promises_too_much(std::uint64_t vertices, std::uint64_t faces, std::size_t bytes) {
+  return "OFF header: it promises " + std::to_string(vertices) + " vertices and " +
+         std::to_string(faces) + " faces, more than its " + std::to_string(bytes) +
+         " bytes can hold";
+}
+
+/// The text from `from` (whitespace skipped) to `to` or the end of its line, at most 40
+/// characters, to quote in messages.
+std::string excerpt(const std::string& bytes, std::size_t from, std::size_t to) {
+  from = std::min(bytes.find_first_not_of(" \t\r\n\v\f", from), bytes.size());
+  to = std::min({to, bytes.find_first_of("\r\n", from), bytes.size()});
+  return bytes.substr(from, std::min<std::size_t>(to > from ? to - from : 0, 40));
+}
+
+// The body is read with the typed extractions OpenMesh 9's read_ascii uses (float coordinates,
+// unsigned counts and indices), so both see the same numbers: "-31770" is a corner count of
+// 2^32 - 31770 to it and "1-3" two numbers. A corner count above half the file's size cannot be
+// honest (every index takes a digit and a separator) and makes OpenMesh push that many handles
+// (2^32 - 1: 16 GiB). A failed extraction is refused too: OpenMesh goes on after one with the
+// stream failed and the last count it read for every later face (fuzz_mesh: out of memory).
+bool check_text_body(std::istringstream& in, const std::string& bytes, std::uint64_t vertices,
+                     std::uint64_t faces, const OffLayout& layout, const std::string& name,
+                     Diagnostics& diagnostics) {
+  std::size_t at = 0;
+  auto fail = [&](const std::string& what, std::uint64_t number, const std::string& problem) {
+    diagnostics.error(name, line_of(bytes, at),
+                      "OFF " + what + " " + std::to_string(number) + ": " + problem);
+    return false;
+  };
+  // tellg is -1 (SIZE_MAX here) at the end of the file, where a read that follows fails anyway.
+  auto offset = [&in] {
+    return static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
+  };
+  auto mark = [&] { at = offset(); };
+  std::string rest;
+  float coordinate = 0;
+  for (std::uint64_t v = 0; v < vertices; ++v) {
+    mark();
+    for (int k = 0; k < (layout.normals ? 6 : 3); ++k) in >> coordinate;
+    if (!in) {
+      return fail("vertex", v, std::string("expected ") + (layout.normals ? "6" : "3") +
+                                   " numbers, got \"" + excerpt(bytes, at, std::string::npos) +
+                                   "\"");
+    }
+    std::getline(in, rest);  // colours and texture coordinates, read from the line by OpenMesh
+  }
+  const double limit = static_cast<double>(bytes.size()) / 2.0;
+  unsigned corners = 0, index = 0;
+  for (std::uint64_t f = 0; f < faces; ++f) {
+    mark();
+    if (!(in >> corners)) {
+      return fail("face", f,
+                  "no corner count, got \"" + excerpt(bytes, at, std::string::npos) + "\"");
+    }
+    if (corners > limit) {
+      return fail("face", f, "corner count \"" + excerpt(bytes, at, offset()) +
+                                 "\" is not a whole number the file can hold");
+    }
+    for (unsigned k = 0; k < corners && in >> index; ++k) {
+    }
+    if (!in) return fail("face", f, "corner indices must be whole numbers");
+    if (layout.colours) std::getline(in, rest);
+  }
+  return true;
+}
+
 bool check_text_faces(const std::string& bytes, const OffLayout& layout, const std::string& name,
                       Diagnostics& diagnostics) {
   std::istringstream in(bytes);
-  std::string line, token;
+  std::string line;
   std::getline(in, line);
   std::string counts[3];
   in >> counts[0] >> counts[1] >> counts[2];
@@ -106,33 +169,12 @@ bool check_text_faces(const std::string& bytes, const OffLayout& layout, const s
                       "numbers: vertices, faces, edges");
     return false;
   }
-  const double vertices = std::stod(counts[0]), faces = std::stod(counts[1]);
+  const auto vertices = std::stoull(counts[0]), faces = std::stoull(counts[1]);
   if (vertices * 6.0 + faces * 8.0 > static_cast<double>(bytes.size())) {
-    diagnostics.error(name, "",
-                      "OFF header: it promises " + counts[0] + " vertices and " + counts[1] +
-                          " faces, more than its " + std::to_string(bytes.size()) +
-                          " bytes can hold");
+    diagnostics.error(name, "", promises_too_much(vertices, faces, bytes.size()));
     return false;
   }
-  for (double v = 0; v < vertices && in; ++v) {  // coordinates, normals, then the rest of the line
-    for (int k = 0; k < (layout.normals ? 6 : 3); ++k) in >> token;
-    std::getline(in, line);
-  }
-  const double limit = static_cast<double>(bytes.size()) / 2.0;
-  for (double f = 0; f < faces && in >> token; ++f) {
-    if (!is_count(token) || std::stod(token) > limit) {
-      const auto at = static_cast<std::size_t>(in.tellg()) - token.size();
-      diagnostics.error(name, line_of(bytes, at),
-                        "OFF face " + std::to_string(static_cast<long long>(f)) +
-                            ": corner count \"" + token.substr(0, 40) +
-                            "\" is not a whole number the file can hold");
-      return false;
-    }
-    for (long long k = std::stoll(token); k > 0 && in >> token; --k) {
-    }
-    if (layout.colours) std::getline(in, line);
-  }
-  return true;
+  return check_text_body(in, bytes, vertices, faces, layout, name, diagnostics);
 }
 
 bool check_binary_faces(const std::string& bytes, std::size_t pos, const OffLayout& layout,
@@ -151,10 +193,7 @@ bool check_binary_faces(const std::string& bytes, std::size_t pos, const OffLayo
     return false;
   }
   if (vertices * layout.vertex_bytes() + faces * 16 > bytes.size() - pos) {
-    diagnostics.error(name, "",
-                      "OFF header: it promises " + std::to_string(vertices) + " vertices and " +
-                          std::to_string(faces) + " faces, more than its " +
-                          std::to_string(bytes.size()) + " bytes can hold");
+    diagnostics.error(name, "", promises_too_much(vertices, faces, bytes.size()));
     return false;
   }
   pos += vertices * layout.vertex_bytes();

@@ -266,8 +266,7 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
   check_structure(file, xml);
   // Said first: for another program's file the layout checks below would only confuse.
   if (xml.find("Name=\"relrad_format_version\"") == std::string::npos)
-    fail_input(file, "not a relrad solution file: a VTK PolyData file without the "
-                     "relrad_format_version field");
+    fail_input(file, not_a_solution_message);
   VtkMessages quiet;  // a failing decompressor reports to VTK's output window: not to stderr
   const std::size_t root = xml.find("<VTKFile"), root_end = xml.find('>', root);
   Appended a;

@@ -38,6 +38,11 @@ Spectrum spectrum_from_json(const nlohmann::json& json);
 nlohmann::json meshing_to_json(const MeshingReport& report);
 MeshingReport meshing_from_json(const nlohmann::json& json);
 
+/// What a VTK PolyData file without relrad's format version is told, by the pre-check (before
+/// the layout checks, which would only confuse for another program's file) and by the reader.
+inline constexpr const char* not_a_solution_message =
+    "not a relrad solution file: a VTK PolyData file without the relrad_format_version field";
+
 /// Throws InputError with one error: file, no place, message.
 [[noreturn]] void fail_input(const std::filesystem::path& file, const std::string& message);
 

@@ -162,8 +162,7 @@ Eigen::MatrixXf SolutionReader::matrix(vtkDataSetAttributes* attributes, const c
 void SolutionReader::check_version() {
   vtkFieldData* fd = m_poly->GetFieldData();
   if (!fd || !fd->GetAbstractArray("relrad_format_version"))
-    detail::fail_input(m_file, "not a relrad solution file: a VTK PolyData file without the "
-                 "relrad_format_version field");
+    detail::fail_input(m_file, detail::not_a_solution_message);
   const std::optional<double> version = number("relrad_format_version");
   throw_if_errors();
   if (*version != solution_format_version) {

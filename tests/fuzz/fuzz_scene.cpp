@@ -6,6 +6,12 @@
 #include <string_view>
 
 #include "io/scene_reader.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  relrad::fuzz_on_one_thread();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
@@ -13,14 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     // Mesh and CSV paths resolve against the bad-scene folder so that seeds naming its files
     // reach the mesh and spectrum readers too.
-    // At most 1,000 patches (300 by default): under ASan a default 10,000-patch scene takes
-    // 10-35 s to mesh, past the 30 s per-input timeout on a busy machine (found by fuzz_scene);
-    // smaller meshes run the same code.
-    relrad::SceneLimits limits;
-    limits.max_patch_count = 1000;
-    limits.default_patch_count = 300;
     relrad::load_scene_text(text, "fuzz.json", RELRAD_SOURCE_DIR "/tests/scenes/bad", diagnostics,
-                            limits);
+                            relrad::fuzz_scene_limits());
   } catch (const relrad::InputError&) {
     // The expected outcome for bad input.
   }

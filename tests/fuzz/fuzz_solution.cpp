@@ -10,6 +10,12 @@
 
 #include "io/diagnostics.hpp"
 #include "io/solution_file.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  relrad::fuzz_on_one_thread();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::filesystem::path file = std::filesystem::temp_directory_path() /

@@ -108,6 +108,33 @@ TEST(MeshReader, RefusesOffCornerCountsTheFileCannotHold) {
   EXPECT_EQ(d.all()[1].message, "OFF face 0: corner count \"-1\" is not a whole number the file can hold");
 }
 
+TEST(MeshReader, ReadsOffNumbersTheWayOpenMeshDoes) {
+  // OpenMesh reads OFF with >> into unsigned and float, not token by token: in "2-5" the second
+  // face's corner count is "-5", i.e. 2^32 - 5, and after a failed read it goes on with the
+  // stream failed and the last count for every face. fuzz_mesh ran it out of memory on such a
+  // file (tests/fuzz/corpus/mesh/regression-off-typed-read-oom), which a token walk passed.
+  const std::string vertices = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n";
+  const auto dash = write_temp("dash.off", vertices + "3 0 1 2-5 0 1\n");
+  const auto word = write_temp("word.off", vertices + "3 0 1 x\n3 0 1 2\n");
+  const auto nan = write_temp("nan.off", "OFF\n3 1 0\n0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n");
+  const auto glued = write_temp("glued.off", vertices + "3 0 1 2\n3 0 1 2\n");
+  Diagnostics d;
+  EXPECT_TRUE(read_mesh_file(dash, "dash.off", d).empty());
+  EXPECT_TRUE(read_mesh_file(word, "word.off", d).empty());
+  EXPECT_TRUE(read_mesh_file(nan, "nan.off", d).empty());
+  ASSERT_EQ(d.all().size(), 3u);
+  EXPECT_EQ(d.all()[0].place, "6");
+  EXPECT_EQ(d.all()[0].message,
+            "OFF face 1: corner count \"-5\" is not a whole number the file can hold");
+  EXPECT_EQ(d.all()[1].place, "6");
+  EXPECT_EQ(d.all()[1].message, "OFF face 0: corner indices must be whole numbers");
+  EXPECT_EQ(d.all()[2].place, "4");
+  EXPECT_EQ(d.all()[2].message, "OFF vertex 1: expected 3 numbers, got \"1 0 nan\"");
+  Diagnostics fine;
+  ASSERT_EQ(read_mesh_file(glued, "glued.off", fine).size(), 1u);
+  EXPECT_FALSE(fine.has_errors());
+}
+
 TEST(MeshReader, ChecksPlyHeadersWhateverTheCaseOfTheMagic) {
   // OpenMesh 9 takes "PLY" as the magic too, and looped on a damaged header after it
   // (fuzz_mesh, timeouts); a good upper-case header still reads.

@@ -12,6 +12,7 @@
 #include "io/scene_reader.hpp"
 #include "io/solution_file.hpp"
 #include "test_robust_support.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 namespace relrad {
 namespace {
@@ -29,15 +30,12 @@ std::vector<fs::path> inputs(const std::string& target) {
 }
 
 TEST(FuzzCorpus, SceneInputsGiveASceneOrAnInputError) {
-  SceneLimits limits;  // as fuzz_scene reads them
-  limits.max_patch_count = 1000;
-  limits.default_patch_count = 300;
   for (const fs::path& file : inputs("scene")) {
     SCOPED_TRACE(file.string());
     Diagnostics diagnostics;
     try {
       load_scene_text(read_bytes(file), "fuzz.json", fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/bad",
-                      diagnostics, limits);
+                      diagnostics, fuzz_scene_limits());
     } catch (const InputError&) {
       EXPECT_TRUE(diagnostics.has_errors());
     }
