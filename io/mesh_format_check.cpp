@@ -1,80 +1,19 @@
 #include "io/mesh_format_check.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cstdint>
-#include <set>
 #include <sstream>
-#include <vector>
+
+#include "io/mesh_format_check_detail.hpp"
 
 namespace relrad {
 
 namespace {
 
-bool is_count(const std::string& text) {
-  return !text.empty() && text.size() <= 18 &&
-         std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
-}
-
-/// A scalar type name of the PLY format.
-bool ply_type(const std::string& name) {
-  static const std::set<std::string> types = {
-      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
-      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-  return types.count(name) > 0;
-}
-
-}  // namespace
-
-// OpenMesh 9's PLY header parser loops forever (printing "Unsupported keyword" without end,
-// found by fuzz_mesh) when a number in the header does not parse or the header has no
-// end_header; so a file that says it is PLY gets its header checked here first.
-bool check_ply_header(const std::string& bytes, const std::string& display_name,
-                      Diagnostics& diagnostics) {
-  std::istringstream in(bytes);
-  std::string line;
-  auto fail = [&](int number, const std::string& message) {
-    diagnostics.error(display_name, number > 0 ? std::to_string(number) : "",
-                      "PLY header: " + message);
-    return false;
-  };
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream fields(line);
-    std::vector<std::string> f;
-    for (std::string x; fields >> x;) f.push_back(x);
-    if (f.empty()) return fail(number, "empty line");
-    const std::string& key = f[0];
-    if (number == 1) {
-      if ((key != "ply" && key != "PLY") || f.size() != 1)
-        return fail(number, "the first line must be \"ply\"");
-    } else if (key == "end_header") {
-      return true;
-    } else if (key == "format") {
-      const bool known = f.size() == 3 && (f[1] == "ascii" || f[1] == "binary_little_endian" ||
-                                           f[1] == "binary_big_endian");
-      if (!known || f[2] != "1.0")
-        return fail(number, "must be \"format ascii|binary_little_endian|binary_big_endian 1.0\"");
-    } else if (key == "element") {
-      if (f.size() != 3 || !is_count(f[2]))
-        return fail(number, "must be \"element NAME COUNT\" with COUNT a whole number, got \"" +
-                                line + "\"");
-    } else if (key == "property") {
-      // "property list uchar" (no second type, no name) also made OpenMesh loop (fuzz_mesh).
-      const bool list = f.size() == 5 && f[1] == "list" && ply_type(f[2]) && ply_type(f[3]);
-      if (!(f.size() == 3 && ply_type(f[1])) && !list)
-        return fail(number,
-                    "must be \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" "
-                    "with PLY types (char, uchar, short, ushort, int, uint, float, "
-                    "double, int8 ... float64)");
-    } else if (key != "comment" && key != "obj_info") {
-      return fail(number, "unknown keyword \"" + key.substr(0, 40) + "\"");
-    }
-  }
-  return fail(0, "no end_header line");
-}
-
-namespace {
+using detail::excerpt;
+using detail::is_count;
+using detail::line_of;
+using detail::word_at;
 
 /// What an OFF keyword ([ST][C][N]OFF) adds to each vertex and face, as OpenMesh 9 reads them.
 struct OffLayout {
@@ -85,23 +24,10 @@ struct OffLayout {
   }
 };
 
-std::string line_of(const std::string& bytes, std::size_t offset) {
-  return std::to_string(
-      1 + std::count(bytes.begin(), bytes.begin() + std::min(offset, bytes.size()), '\n'));
-}
-
 std::string promises_too_much(std::uint64_t vertices, std::uint64_t faces, std::size_t bytes) {
   return "OFF header: it promises " + std::to_string(vertices) + " vertices and " +
          std::to_string(faces) + " faces, more than its " + std::to_string(bytes) +
          " bytes can hold";
-}
-
-/// The text from `from` (whitespace skipped) to `to` or the end of its line, at most 40
-/// characters, to quote in messages.
-std::string excerpt(const std::string& bytes, std::size_t from, std::size_t to) {
-  from = std::min(bytes.find_first_not_of(" \t\r\n\v\f", from), bytes.size());
-  to = std::min({to, bytes.find_first_of("\r\n", from), bytes.size()});
-  return bytes.substr(from, std::min<std::size_t>(to > from ? to - from : 0, 40));
 }
 
 // The body is read with the typed extractions OpenMesh 9's read_ascii uses (float coordinates,
@@ -140,13 +66,10 @@ bool check_text_body(std::istringstream& in, const std::string& bytes, std::uint
   unsigned corners = 0, index = 0;
   for (std::uint64_t f = 0; f < faces; ++f) {
     mark();
-    if (!(in >> corners)) {
+    if (!(in >> corners) || corners > limit) {
+      const std::string count = in ? excerpt(bytes, at, offset()) : word_at(bytes, at);
       return fail("face", f,
-                  "no corner count, got \"" + excerpt(bytes, at, std::string::npos) + "\"");
-    }
-    if (corners > limit) {
-      return fail("face", f, "corner count \"" + excerpt(bytes, at, offset()) +
-                                 "\" is not a whole number the file can hold");
+                  "corner count \"" + count + "\" is not a whole number the file can hold");
     }
     for (unsigned k = 0; k < corners && in >> index; ++k) {
     }

@@ -280,7 +280,7 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
   magic.erase(magic.begin(), std::find_if(magic.begin(), magic.end(), not_space));
   magic.erase(std::find_if(magic.rbegin(), magic.rend(), not_space).base(), magic.end());
   const bool says_ply = magic == "ply" || magic == "PLY";
-  if (ext == ".ply" && says_ply && !check_ply_header(bytes, display_name, diagnostics))
+  if (ext == ".ply" && says_ply && !check_ply_file(bytes, display_name, diagnostics))
     return {};
   if (ext == ".off" && !check_off_file(bytes, display_name, diagnostics)) return {};
   OpenMeshLogCapture log;
