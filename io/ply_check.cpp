@@ -163,13 +163,18 @@ bool PlyChecker::parse_header() {
   std::string word, format, version;
   std::getline(in, word);
   in >> word >> format >> version;
+  if (word != "format" ||
+      (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian"))
+    return fail("2", "header: the second line must be \"format ascii|binary_little_endian|"
+                     "binary_big_endian 1.0\"");
   m_layout.binary = format != "ascii";
   m_layout.big_endian = format == "binary_big_endian";
   bool vertex_seen = false, face_seen = false;
   for (;;) {
     const auto before = static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
     const std::size_t line = std::stoul(line_of(m_bytes, before));
-    in >> word;
+    if (!(in >> word)) return fail("", "header: no end_header (its line was read as part of "
+                                       "another one)");
     if (word == "end_header") {
       if (!m_layout.binary) {
         m_layout.body = static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));

@@ -119,6 +119,11 @@ TEST(PlyCheck, RefusesWhatOpenMeshWouldMisread) {
             "the previous line, each ending in one newline (OpenMesh 9 counts on it)");
   EXPECT_EQ(error_of("two_faces.ply", ascii + xyz + "element face 1\n" + face + triangle),
             "8: PLY header: a second \"face\" element (OpenMesh 9 would mix their counts)");
+  // Without a format line OpenMesh reads end_header as the format keyword, and the header never
+  // ends for a word-by-word reader.
+  EXPECT_EQ(error_of("no_format.ply", "ply\nend_header\n"),
+            "2: PLY header: the second line must be \"format ascii|binary_little_endian|"
+            "binary_big_endian 1.0\"");
   EXPECT_EQ(error_of("early.ply", ascii + "property float x\n" + xyz + face + triangle),
             "3: PLY header: a property before any element");
   EXPECT_EQ(error_of("no_z.ply", ascii + "element vertex 1\nproperty float x\nproperty float y\n" +
