@@ -2,6 +2,7 @@
 // PLYReader.cc reads it (token by token in the header, the same typed extractions or byte counts
 // in the body), so that what OpenMesh would loop on, allocate without bound for or misread is
 // refused first, with the line or byte named.
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
@@ -170,9 +171,14 @@ bool PlyChecker::parse_header() {
   m_layout.binary = format != "ascii";
   m_layout.big_endian = format == "binary_big_endian";
   bool vertex_seen = false, face_seen = false;
+  std::size_t line = 1, counted = 0;
   for (;;) {
     const auto before = static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
-    const std::size_t line = std::stoul(line_of(m_bytes, before));
+    // Counted on from the last word (not from the start each time: headers can be long).
+    const std::size_t next_word =
+        std::min(m_bytes.find_first_not_of(" \t\r\n\v\f", before), m_bytes.size());
+    line += std::count(m_bytes.begin() + counted, m_bytes.begin() + next_word, '\n');
+    counted = next_word;
     if (!(in >> word)) return fail("", "header: no end_header (its line was read as part of "
                                        "another one)");
     if (word == "end_header") {
