@@ -213,6 +213,9 @@ bool PlyChecker::parse_header() {
       if (e.kind != PlyElement::Other && seen)
         return fail(std::to_string(line), "header: a second \"" + e.name +
                                               "\" element (OpenMesh 9 would mix their counts)");
+      if (e.kind == PlyElement::Vertex && face_seen)
+        return fail(std::to_string(line), "header: the vertex element after the face element "
+                                          "(OpenMesh 9 stops reading at the faces)");
       if (e.kind != PlyElement::Other) seen = true;
       m_layout.elements.push_back(e);
     } else if (word == "property") {
@@ -228,7 +231,7 @@ bool PlyChecker::add_property(std::istringstream& in, std::size_t line) {
   const std::string place = std::to_string(line);
   if (m_layout.elements.empty()) return fail(place, "header: a property before any element");
   PlyElement& e = m_layout.elements.back();
-  std::string first, second, third;
+  std::string first, second;
   in >> first;
   PlyProperty p;
   if (first == "list") {

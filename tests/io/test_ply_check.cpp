@@ -124,6 +124,13 @@ TEST(PlyCheck, RefusesWhatOpenMeshWouldMisread) {
   EXPECT_EQ(error_of("no_format.ply", "ply\nend_header\n"),
             "2: PLY header: the second line must be \"format ascii|binary_little_endian|"
             "binary_big_endian 1.0\"");
+  // OpenMesh reserves for the vertex count wherever it is declared, but reads nothing after the
+  // faces.
+  EXPECT_EQ(error_of("late.ply", ascii + "element face 1\n"
+                                 "property list uchar int vertex_indices\n" + xyz +
+                                 "end_header\n3 0 1 2\n" + triangle),
+            "5: PLY header: the vertex element after the face element (OpenMesh 9 stops reading "
+            "at the faces)");
   EXPECT_EQ(error_of("early.ply", ascii + "property float x\n" + xyz + face + triangle),
             "3: PLY header: a property before any element");
   EXPECT_EQ(error_of("no_z.ply", ascii + "element vertex 1\nproperty float x\nproperty float y\n" +
