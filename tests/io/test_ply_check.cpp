@@ -2,6 +2,11 @@
 // passes; what would make it allocate without bound, loop, or misread is refused with its place.
 #include <gtest/gtest.h>
 
+// gcc 12 warns inside OpenMesh's colour property templates (a false -Wmaybe-uninitialized in
+// PropertyT<Vec3uc>::push_back) once a test requests vertex colours.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 
 #include <cstdint>
