@@ -371,16 +371,16 @@ bool PlyChecker::walk_binary() {
       const int byte = m_layout.big_endian ? k : type.size - 1 - k;
       value = value << 8 | static_cast<unsigned char>(m_bytes[pos + byte]);
     }
-    if (type.is_signed && type.size == 4) value = static_cast<std::uint32_t>(value);
-    return value;
+    return value;  // a signed count's bytes as unsigned, as OpenMesh assigns it
   };
+  auto byte = [](std::size_t at) { return "byte " + std::to_string(at); };
   for (const PlyElement& e : m_layout.elements) {
     for (std::uint64_t i = 0; i < e.count; ++i) {
       for (const PlyProperty& p : e.properties) {
-        const std::string place = "byte " + std::to_string(pos);
+        const std::size_t start = pos;
         const int size = p.read == Read::Indices ? p.count_type.size : p.type.size;
         if (pos + size > m_bytes.size())
-          return fail(place, item(e, i, p) + ": the data ends here");
+          return fail(byte(start), item(e, i, p) + ": the data ends here");
         if (p.read != Read::Indices) {
           pos += size;
           continue;
@@ -388,7 +388,7 @@ bool PlyChecker::walk_binary() {
         const std::uint64_t corners = count_at(p.count_type);
         pos += size;
         if (corners > (m_bytes.size() - pos) / p.type.size)
-          return fail(place, item(e, i, p) + ": corner count " + std::to_string(corners) +
+          return fail(byte(start), item(e, i, p) + ": corner count " + std::to_string(corners) +
                                  ", more than the rest of the file can hold");
         pos += corners * p.type.size;
       }
