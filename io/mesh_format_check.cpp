@@ -13,6 +13,7 @@ namespace {
 using detail::excerpt;
 using detail::is_count;
 using detail::line_of;
+using detail::stream_offset;
 using detail::word_at;
 
 /// What an OFF keyword ([ST][C][N]OFF) adds to each vertex and face, as OpenMesh 9 reads them.
@@ -45,10 +46,8 @@ bool check_text_body(std::istringstream& in, const std::string& bytes, std::uint
                       "OFF " + what + " " + std::to_string(number) + ": " + problem);
     return false;
   };
-  // tellg is -1 (SIZE_MAX here) at the end of the file, where a read that follows fails anyway.
-  auto offset = [&in] {
-    return static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
-  };
+  // At the end of the file the offset is SIZE_MAX, where a read that follows fails anyway.
+  auto offset = [&in] { return stream_offset(in); };
   auto mark = [&] { at = offset(); };
   std::string rest;
   float coordinate = 0;

@@ -21,6 +21,8 @@ namespace {
 using detail::excerpt;
 using detail::is_count;
 using detail::line_of;
+using detail::skip_space;
+using detail::stream_offset;
 using detail::word_at;
 
 /// A scalar type name of the PLY format.
@@ -173,17 +175,16 @@ bool PlyChecker::parse_header() {
   bool vertex_seen = false, face_seen = false;
   std::size_t line = 1, counted = 0;
   for (;;) {
-    const auto before = static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
+    const std::size_t before = stream_offset(in);
     // Counted on from the last word (not from the start each time: headers can be long).
-    const std::size_t next_word =
-        std::min(m_bytes.find_first_not_of(" \t\r\n\v\f", before), m_bytes.size());
+    const std::size_t next_word = skip_space(m_bytes, before);
     line += std::count(m_bytes.begin() + counted, m_bytes.begin() + next_word, '\n');
     counted = next_word;
     if (!(in >> word)) return fail("", "header: no end_header (its line was read as part of "
                                        "another one)");
     if (word == "end_header") {
       if (!m_layout.binary) {
-        m_layout.body = static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
+        m_layout.body = stream_offset(in);
         return true;
       }
       m_layout.body = before + (m_bytes.compare(before, 2, "\r\n") == 0 ? 14 : 12);
@@ -314,10 +315,8 @@ bool PlyChecker::walk_ascii() {
   in.seekg(static_cast<std::streamoff>(m_layout.body));
   const double limit = static_cast<double>(m_bytes.size()) / 2.0;
   std::size_t at = 0;
-  // tellg is -1 (SIZE_MAX here) once the stream has failed: quotes then run to the line's end.
-  auto offset = [&in] {
-    return static_cast<std::size_t>(static_cast<std::streamoff>(in.tellg()));
-  };
+  // SIZE_MAX once the stream has failed: quotes then run to the line's end.
+  auto offset = [&in] { return stream_offset(in); };
   auto whole = [&in] {
     const int next = in.peek();
     return next == std::char_traits<char>::eof() || std::isspace(next);
