@@ -61,16 +61,30 @@ class PatchMesh {
   const Eigen::Vector3d& normal(int face) const { return m_normal[face]; }
   const Eigen::Vector3d& centroid(int face) const { return m_centroid[face]; }
   std::array<int, 3> triangle(int face) const { return m_triangle[face]; }
+  /// The input patch a face lies in: the face of the base mesh that meshing made, which
+  /// element subdivision (mesh/refine.hpp) splits. Equal to the face index until refined.
+  int patch(int face) const { return m_patch[face]; }
+  /// Position (0-2) in triangle(face) of the face's newest vertex: the edge opposite it is the
+  /// one newest-vertex bisection splits next. Initially the corner opposite the longest edge.
+  int newest(int face) const { return m_newest[face]; }
+  /// First vertex of surface s: append adds each surface's vertices as one block.
+  int surface_first_vertex(int s) const { return m_surface_first_vertex[s]; }
   Eigen::Vector3d point(int vertex) const;
   double total_area() const { return m_total_area; }
   const std::vector<std::string>& surface_names() const { return m_surface_names; }
 
   /// Append a surface mesh (triangles, scene frame) with one material for all its faces.
   void append(const TriMesh& surface_mesh, int material, const std::string& surface_name);
+  /// Replace the per-face input patches and newest-vertex positions (both face_count() long;
+  /// patches in [0, face_count()), newest in 0-2), as element subdivision or a solution file
+  /// records them.
+  void set_patches(std::vector<int> patch);
+  void set_newest(std::vector<unsigned char> newest);
 
  private:
   TriMesh m_mesh;
-  std::vector<int> m_material, m_surface;
+  std::vector<int> m_material, m_surface, m_patch, m_surface_first_vertex;
+  std::vector<unsigned char> m_newest;
   std::vector<double> m_area;
   std::vector<Eigen::Vector3d> m_normal, m_centroid;
   std::vector<std::array<int, 3>> m_triangle;

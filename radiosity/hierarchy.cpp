@@ -37,6 +37,12 @@ struct Candidate {
   double cached = -1.0;  // the pair's t from LinkOptions::reuse, or -1
 };
 
+// Per ray (or per pair, summed): the transport weights of the two directions, a from b and b
+// from a. Equal unless LinkOptions::patch_radiosity weights each end's samples (Sampler).
+struct Weights {
+  double ab = 0.0, ba = 0.0;
+};
+
 std::uint64_t pair_key(int a, int b) {
   return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 |
          static_cast<std::uint32_t>(b);
@@ -111,6 +117,25 @@ std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle
   return linked;
 }
 
+/// LinkSet::subdivide for the linked pairs: the oracle's verdict per leaf pair in parallel into
+/// fixed slots, then marked in order.
+std::vector<unsigned char> marks_for_subdivision(const ClusterTree& tree, const LinkOracle& oracle,
+                                                 const std::vector<Pair>& pairs,
+                                                 const LinkOptions& options) {
+  std::vector<int> target(pairs.size(), -1);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t k = r.begin(); k != r.end(); ++k)
+                        if (tree.node(pairs[k].a).leaf() && tree.node(pairs[k].b).leaf())
+                          target[k] = oracle.subdivide(pairs[k].a, pairs[k].b,
+                                                       options.min_element_m);
+                    });
+  std::vector<unsigned char> marks(tree.order().size(), 0);
+  for (int t : target)
+    if (t >= 0) marks[tree.node(t).patch] = 1;
+  return marks;
+}
+
 class Sampler {
  public:
   Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
@@ -118,7 +143,7 @@ class Sampler {
 
   /// Rays of pair c into rays[c.first, c.first + K) with weights g (m^-2 per ray, see
   /// Candidate); c.count = rays written.
-  void sample(Candidate& c, Ray* rays, double* g) const {
+  void sample(Candidate& c, Ray* rays, Weights* g) const {
     const ClusterNode& a = m_tree.node(c.a);
     const ClusterNode& b = m_tree.node(c.b);
     const int k_total = std::max(1, m_opt.shadow_rays);
@@ -166,7 +191,10 @@ class Sampler {
         gk = ci * cj / (std::numbers::pi * d2 * d2 * k_total);
       }
       rays[n] = segment(p, q, i, j);
-      g[n++] = gk;
+      // a gathers b's radiosity through its node mean: weighting the sample at q by
+      // B(q) / mean B of b makes the link carry the radiosity-weighted transport (the cluster's
+      // bright parts where they are) instead of the mean radiosity times the mean geometry.
+      g[n++] = {gk * weight(c.b, j), gk * weight(c.a, i)};
     }
     c.count = n;
   }
@@ -181,6 +209,13 @@ class Sampler {
   Eigen::Vector3d point(int face, double u1, double u2) const {
     const Corners v = corners(face);
     return sample_triangle(v[0], v[1], v[2], u1, u2);
+  }
+
+  // B(patch) / mean B of the node, from an earlier solve; 1 without one or for a leaf.
+  double weight(int node, int patch) const {
+    if (m_opt.patch_radiosity.empty() || m_tree.node(node).leaf()) return 1.0;
+    const double mean = m_opt.node_mean_radiosity[node];
+    return mean > 0.0 ? m_opt.patch_radiosity[patch] / mean : 1.0;
   }
 
   const PatchMesh& m_mesh;
@@ -198,7 +233,7 @@ struct HalfLink {
 /// slots (k_total per candidate), then compacted into the dense buffer that is cast.
 struct Scratch {
   std::vector<Ray> slots, rays;
-  std::vector<double> slot_g, g, t;
+  std::vector<Weights> slot_g, g, t;
   std::vector<unsigned char> hit;
   std::vector<std::size_t> at;
 };
@@ -251,12 +286,15 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c) {
                         if (block[c].cached >= 0.0) {
-                          scratch.t[c] = block[c].cached;
+                          scratch.t[c] = {block[c].cached, block[c].cached};
                           continue;
                         }
-                        double t = 0.0;
+                        Weights t;
                         for (int k = 0; k < block[c].count; ++k)
-                          if (!scratch.hit[block[c].first + k]) t += scratch.g[block[c].first + k];
+                          if (!scratch.hit[block[c].first + k]) {
+                            t.ab += scratch.g[block[c].first + k].ab;
+                            t.ba += scratch.g[block[c].first + k].ba;
+                          }
                         scratch.t[c] = t;
                       }
                     });
@@ -266,7 +304,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   scratch.at.resize(n);
   for (std::size_t c = 0; c < n; ++c) {
     scratch.at[c] = count;
-    count += scratch.t[c] > 0.0 ? 2 : 0;
+    count += scratch.t[c].ab > 0.0 || scratch.t[c].ba > 0.0 ? 2 : 0;
     links.reused_pairs += block[c].cached >= 0.0 ? 1 : 0;
   }
   out.resize(base + count);
@@ -275,13 +313,14 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
       tbb::blocked_range<std::size_t>(0, n, 1024), 0LL,
       [&](const tbb::blocked_range<std::size_t>& r, long long leaves) {
         for (std::size_t c = r.begin(); c != r.end(); ++c) {
-          const double t = scratch.t[c];
-          if (keep) cache[cache_base + c] = {pair_key(block[c].a, block[c].b), t};
-          if (t <= 0.0) continue;
+          const Weights t = scratch.t[c];
+          if (keep) cache[cache_base + c] = {pair_key(block[c].a, block[c].b), t.ab};
+          if (t.ab <= 0.0 && t.ba <= 0.0) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
-          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t)};
-          out[base + scratch.at[c] + 1] = {block[c].b, block[c].a, static_cast<float>(a.area * t)};
+          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab)};
+          out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,
+                                           static_cast<float>(a.area * t.ba)};
           leaves += a.leaf() && b.leaf() ? 2 : 0;
         }
         return leaves;
@@ -307,6 +346,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   if (nodes == 0) return links;
   const LinkOracle oracle(tree, options);
   const std::vector<Pair> pairs = refine_pairs(tree, oracle);
+  if (options.mark_elements) links.subdivide = marks_for_subdivision(tree, oracle, pairs, options);
   if (progress) progress(0.1);
 
   const Sampler sampler(mesh, tree, options);
@@ -327,8 +367,13 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t k = r.begin(); k != r.end(); ++k) {
                           const Pair p = pairs[k];
+                          // A cached value is unweighted: with radiosity weights only leaf
+                          // pairs (weight 1 at both ends) may take it.
+                          const bool reusable = options.reuse && (options.patch_radiosity.empty() ||
+                                                                  (tree.node(p.a).leaf() &&
+                                                                   tree.node(p.b).leaf()));
                           block[k - start] = {p.a, p.b, 0, 0,
-                                              options.reuse ? options.reuse->find(p.a, p.b) : -1.0};
+                                              reusable ? options.reuse->find(p.a, p.b) : -1.0};
                         }
                       });
     finish_block(sampler, engine, tree, block, k_total, half, links, scratch, options.keep_pairs,

@@ -45,6 +45,13 @@ struct LinkOptions {
   /// BF re-refinement: per node, the largest radiosity of a patch inside from an earlier solve
   /// (W m^-2); replaces the first-pass estimate when not empty.
   std::span<const double> node_radiosity;
+  /// Radiosity weighting of cluster links (with node_mean_radiosity, or both empty): per patch
+  /// its radiosity from an earlier solve and per node the area mean of that over its patches
+  /// (W m^-2, summed over bins). A cluster link then carries the transport weighted by where in
+  /// the source its radiosity is, not the mean radiosity times the mean form factor, whose
+  /// difference (bright parts of a wall nearer the ceiling than its mean) was a systematic loss.
+  std::span<const double> patch_radiosity;
+  std::span<const double> node_mean_radiosity;
   /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
   std::uint64_t seed = 1;
@@ -52,6 +59,14 @@ struct LinkOptions {
   const PairCache* reuse = nullptr;
   /// Fill LinkSet::pairs (for a later build): 16 bytes per linked pair.
   bool keep_pairs = false;
+  /// Fill LinkSet::subdivide: a leaf-to-leaf link whose BF error estimate is above the
+  /// threshold would be split in a deeper hierarchy, so it marks the larger of its two
+  /// elements whose bounding box diagonal is at least min_element_m (m) for subdivision.
+  bool mark_elements = false;
+  double min_element_m = 0.0;
+  /// The threshold of that estimate (its transport times its relative variation), relative
+  /// to b_reference like epsilon.
+  double element_epsilon = 0.01;
 };
 
 /// All links, grouped by receiver node: links of node r are [offsets[r], offsets[r+1]).
@@ -70,6 +85,8 @@ struct LinkSet {
   /// With LinkOptions::keep_pairs: every linked pair of this build with its value, for a
   /// later build's LinkOptions::reuse.
   PairCache pairs;
+  /// With LinkOptions::mark_elements: per patch, 1 when it should be split.
+  std::vector<unsigned char> subdivide;
   /// Wall time of the ray casting alone and of the whole link construction, s.
   double visibility_seconds = 0.0, total_seconds = 0.0;
   long long size() const { return static_cast<long long>(source.size()); }

@@ -104,17 +104,35 @@ PairAction LinkOracle::classify(int ia, int ib) const {
   if (must_a) return PairAction::split_a;
   if (must_b) return PairAction::split_b;
   if (a.leaf() && b.leaf()) return PairAction::link;
-  const double limit = m_opt.epsilon * m_opt.b_reference;
   const double d = (a.center - b.center).norm();
   const double gap = d - a.radius - b.radius;
+  if (gap > 0.0 && error(a, ia, b, ib, d) <= m_opt.epsilon * m_opt.b_reference)
+    return PairAction::link;
+  return split_larger(a, b);
+}
+
+double LinkOracle::error(const ClusterNode& a, int ia, const ClusterNode& b, int ib,
+                         double d) const {
   // Error of a link ~ its transport times the relative variation of the kernel over the two
   // nodes, about 2 (r_a + r_b) / d for the 1 / d^2 falloff (Holzschuch-Sillion style).
   const double variation =
       m_opt.variation_weighted ? std::min(1.0, 2.0 * (a.radius + b.radius) / d) : 1.0;
   const double err_a = form_factor_bound(a, b) * estimate(ib) * a.max_reflectance * variation;
   const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation;
-  if (gap > 0.0 && std::max(err_a, err_b) <= limit) return PairAction::link;
-  return split_larger(a, b);
+  return std::max(err_a, err_b);
+}
+
+int LinkOracle::subdivide(int ia, int ib, double min_diagonal_m) const {
+  const ClusterNode& a = m_tree.node(ia);
+  const ClusterNode& b = m_tree.node(ib);
+  const double d = (a.center - b.center).norm();
+  // Every leaf link's transport is above epsilon (or it would have been linked higher up):
+  // what a split can reduce is its variation over the two elements, ~2 (r_a + r_b) / d of it.
+  const double variation = std::min(1.0, 2.0 * (a.radius + b.radius) / d);
+  if (error(a, ia, b, ib, d) * variation <= m_opt.element_epsilon * m_opt.b_reference) return -1;
+  const bool split_a = 2.0 * a.radius >= min_diagonal_m, split_b = 2.0 * b.radius >= min_diagonal_m;
+  if (split_a && (!split_b || a.radius >= b.radius)) return ia;
+  return split_b ? ib : -1;
 }
 
 }  // namespace relrad

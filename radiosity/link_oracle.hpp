@@ -29,11 +29,17 @@ class LinkOracle {
  public:
   LinkOracle(const ClusterTree& tree, const LinkOptions& options);
   PairAction classify(int a, int b) const;
+  /// For a linked pair of leaves: the node whose element should be split because the link's
+  /// error estimate is above the threshold (the larger one of at least min_diagonal_m bounding
+  /// box diagonal), or -1.
+  int subdivide(int a, int b, double min_diagonal_m) const;
   /// Upper bound of the form factor from receiver x to source y, area-averaged over x.
   static double form_factor_bound(const ClusterNode& x, const ClusterNode& y);
 
  private:
   double estimate(int n) const;
+  /// The pair's error estimate both ways, W m^-2 (see LinkOptions::epsilon).
+  double error(const ClusterNode& a, int ia, const ClusterNode& b, int ib, double d) const;
   PairAction split_larger(const ClusterNode& a, const ClusterNode& b) const;
 
   const ClusterTree& m_tree;

@@ -14,6 +14,8 @@ namespace relrad {
 struct SolverReport {
   std::string method;              // e.g. "hierarchical radiosity with clustering"
   int iterations = 0;
+  /// Element subdivision rounds that split elements (SolverOptions::refine_rounds).
+  int refine_rounds = 0;
   /// Final residual relative to the emitted power, and the tolerance asked for.
   double residual = 0.0;
   double tolerance = 0.0;

@@ -18,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include "mesh/ray_engine.hpp"
+#include "mesh/refine.hpp"
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
@@ -166,6 +167,29 @@ std::vector<double> node_max_radiosity(const ClusterTree& tree, const RowMatrix&
   return out;
 }
 
+/// Per patch its radiosity summed over bins, and per node the area mean of that (W m^-2): the
+/// radiosity weights of cluster links (LinkOptions::patch_radiosity).
+struct RadiosityWeights {
+  std::vector<double> patch, node_mean;
+};
+
+RadiosityWeights radiosity_weights(const PatchMesh& mesh, const ClusterTree& tree,
+                                   const RowMatrix& b, const Eigen::VectorXf& width) {
+  RadiosityWeights w;
+  w.patch.resize(mesh.face_count());
+  for (int i = 0; i < mesh.face_count(); ++i)
+    w.patch[i] = b.row(i).cast<double>().dot(width.cast<double>());
+  std::vector<double> power(tree.node_count());
+  w.node_mean.resize(tree.node_count());
+  for (int n = tree.node_count() - 1; n >= 0; --n) {  // children follow parents
+    const ClusterNode& node = tree.node(n);
+    power[n] = node.leaf() ? mesh.area(node.patch) * w.patch[node.patch]
+                           : power[node.child[0]] + power[node.child[1]];
+    w.node_mean[n] = power[n] / node.area;
+  }
+  return w;
+}
+
 /// Jacobi iterations b = E + rho H(b) from the given b; h holds the last gathered irradiance.
 /// extrapolate: at the end, add the geometric tail of the slowest mode, lambda / (1 - lambda)
 /// times the last change (lambda the last residual ratio, at most 0.9): Jacobi from E rises
@@ -213,6 +237,84 @@ void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& trans
   });
 }
 
+
+/// One round of the solve on the current mesh: cluster tree, link passes, iterations from b.
+/// Round 0 runs options.refine_passes passes (the first from emission estimates); later rounds
+/// one BF pass from the previous round's radiosities. With marks, the last pass's oracle marks
+/// the elements to subdivide; with exits, the exit fractions are measured on this mesh.
+void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOptions& options,
+                 int round, RowMatrix& b, RowMatrix& h, SolverReport& report,
+                 std::vector<unsigned char>* marks, Exits* exits,
+                 const std::function<void(const char*, double)>& progress) {
+  const PatchMesh& mesh = scene.mesh;
+  const int n = mesh.face_count(), bins = scene.grid.bins();
+  const auto t_setup = Clock::now();
+  const RayEngine engine(mesh);
+  const std::vector<double> rho_max = max_reflectance(scene, binned);
+  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max);
+  report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
+  const double rho = mean_reflectance(scene, binned);
+  LinkOptions lo;
+  lo.b_reference = binned.emitted_w / mesh.total_area() / (1.0 - rho);
+  lo.b_ambient = lo.b_reference * rho;
+  lo.shadow_rays = options.shadow_rays;
+  lo.variation_weighted = options.variation_weighted;
+  lo.seed = options.seed;
+  lo.min_element_m = options.min_element_m;
+  lo.element_epsilon = options.element_epsilon;
+  // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
+  // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
+  const int passes = round == 0 ? options.refine_passes : 1;
+  PairCache earlier;  // the previous pass's pairs: same seed and rays, so reused exactly
+  for (int pass = 0; pass < passes; ++pass) {
+    const bool last = pass + 1 == passes;
+    const auto t_ff = Clock::now();
+    std::vector<double> node_b;
+    RadiosityWeights weights;
+    if (pass > 0 || round > 0) {
+      node_b = node_max_radiosity(tree, b, binned.width);
+      if (options.radiosity_weighted) weights = radiosity_weights(mesh, tree, b, binned.width);
+    }
+    lo.node_radiosity = node_b;
+    lo.patch_radiosity = weights.patch;
+    lo.node_mean_radiosity = weights.node_mean;
+    lo.epsilon = last ? options.refine_epsilon : options.refine_epsilon * options.first_pass_factor;
+    lo.reuse = pass > 0 ? &earlier : nullptr;
+    lo.keep_pairs = !last;
+    lo.mark_elements = last && marks != nullptr;
+    LinkSet links = build_links(mesh, tree, engine, lo,
+                                [&](double f) { progress("form factors", f); });
+    earlier = std::move(links.pairs);
+    if (lo.mark_elements) *marks = std::move(links.subdivide);
+    report.links = links.size();
+    report.rays += links.rays;
+    report.visibility_seconds += links.visibility_seconds;
+    report.form_factor_seconds += seconds_since(t_ff);
+    const auto t_solve = Clock::now();
+    LinkTransport transport(tree, links, bins);
+    // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
+    // far below the refinement threshold's resolution, and the last pass starts from them.
+    SolverOptions pass_options = options;
+    if (!last) pass_options.tolerance = std::max(options.tolerance, 1e-2);
+    iterate(scene, binned, transport, pass_options, !last, b, h, report,
+            [&](double f) { progress("solve", f); });
+    report.solve_seconds += seconds_since(t_solve);
+  }
+  if (exits && options.escape_rays > 0) {
+    std::vector<double> power(n);
+    for (int i = 0; i < n; ++i)
+      power[i] = mesh.area(i) * b.row(i).cast<double>().dot(binned.width.cast<double>());
+    *exits = exit_fractions(mesh, engine, options.escape_rays, power, options.seed);
+  }
+}
+
+/// Rows of m for the faces of a refined mesh: each child starts from its parent's value.
+RowMatrix take_rows(const RowMatrix& m, const std::vector<int>& parent) {
+  RowMatrix out(static_cast<int>(parent.size()), m.cols());
+  for (std::size_t k = 0; k < parent.size(); ++k) out.row(static_cast<int>(k)) = m.row(parent[k]);
+  return out;
+}
+
 }  // namespace
 
 Solution solve_radiosity(Scene scene, const SolverOptions& options) {
@@ -226,72 +328,43 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
     if (options.progress) options.progress(phase, f);
   };
 
-  const PatchMesh& mesh = scene.mesh;
-  const int n = mesh.face_count(), bins = scene.grid.bins();
+  const int bins = scene.grid.bins();
   BinnedScene binned = bin_scene(scene);
   SolverReport report;
   report.method = "two-sided hierarchical radiosity with clustering (BF refinement), "
                   "Jacobi gathering";
+  if (options.refine_rounds > 0) report.method += ", element subdivision";
   report.tolerance = options.tolerance;
   report.max_iterations = options.max_iterations;
   report.threads = threads;
   report.seed = options.seed;
   report.emitted_w = binned.emitted_w;
 
-  RowMatrix b = binned.emitted, h = RowMatrix::Zero(n, bins);
-  Exits exits{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
-  if (n > 0 && binned.emitted_w > 0.0) {
-    const auto t_setup = Clock::now();
-    const RayEngine engine(mesh);
-    const std::vector<double> rho_max = max_reflectance(scene, binned);
-    const ClusterTree tree(mesh, binned.emission_w_m2, rho_max);
-    report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
-    const double rho = mean_reflectance(scene, binned);
-    LinkOptions lo;
-    lo.b_reference = binned.emitted_w / mesh.total_area() / (1.0 - rho);
-    lo.b_ambient = lo.b_reference * rho;
-    lo.shadow_rays = options.shadow_rays;
-    lo.variation_weighted = options.variation_weighted;
-    lo.seed = options.seed;
-    // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
-    // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
-    const int passes = options.refine_passes;
-    PairCache earlier;  // the previous pass's pairs: same seed and rays, so reused exactly
-    for (int pass = 0; pass < passes; ++pass) {
-      const auto t_ff = Clock::now();
-      std::vector<double> node_b;
-      if (pass > 0) node_b = node_max_radiosity(tree, b, binned.width);
-      lo.node_radiosity = node_b;
-      lo.epsilon = pass + 1 < passes ? options.refine_epsilon * options.first_pass_factor
-                                     : options.refine_epsilon;
-      lo.reuse = pass > 0 ? &earlier : nullptr;
-      lo.keep_pairs = pass + 1 < passes;
-      LinkSet links = build_links(mesh, tree, engine, lo,
-                                  [&](double f) { progress("form factors", f); });
-      earlier = std::move(links.pairs);
-      report.links = links.size();
-      report.rays += links.rays;
-      report.visibility_seconds += links.visibility_seconds;
-      report.form_factor_seconds += seconds_since(t_ff);
-      const auto t_solve = Clock::now();
-      LinkTransport transport(tree, links, bins);
-      // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
-      // far below the refinement threshold's resolution, and the last pass starts from them.
-      SolverOptions pass_options = options;
-      if (pass + 1 < passes) pass_options.tolerance = std::max(options.tolerance, 1e-2);
-      iterate(scene, binned, transport, pass_options, pass + 1 < passes, b, h, report,
-              [&](double f) { progress("solve", f); });
-      report.solve_seconds += seconds_since(t_solve);
-    }
-    if (options.escape_rays > 0) {
-      std::vector<double> power(n);
-      for (int i = 0; i < n; ++i)
-        power[i] = mesh.area(i) * b.row(i).cast<double>().dot(binned.width.cast<double>());
-      exits = exit_fractions(mesh, engine, options.escape_rays, power, options.seed);
+  RowMatrix b = binned.emitted, h = RowMatrix::Zero(scene.mesh.face_count(), bins);
+  Exits exits{std::vector<double>(scene.mesh.face_count(), 0.0),
+              std::vector<double>(scene.mesh.face_count(), 0.0)};
+  if (scene.mesh.face_count() > 0 && binned.emitted_w > 0.0) {
+    for (int round = 0;; ++round) {
+      const bool more = round < options.refine_rounds &&
+                        scene.mesh.face_count() < options.max_elements;
+      std::vector<unsigned char> marks;
+      // Exits are measured every round (cosine rays per element, cheap next to the links): a
+      // round that marks nothing is the last.
+      solve_round(scene, binned, options, round, b, h, report, more ? &marks : nullptr, &exits,
+                  progress);
+      if (std::count(marks.begin(), marks.end(), 1) == 0) break;
+      RefinedMesh refined = refine_marked(scene.mesh, marks);
+      b = take_rows(b, refined.parent);
+      h = take_rows(h, refined.parent);
+      scene.mesh = std::move(refined.mesh);
+      binned = bin_scene(scene);
+      report.refine_rounds = round + 1;
     }
   } else {
     report.stop_reason = "converged";
   }
+  const PatchMesh& mesh = scene.mesh;
+  const int n = mesh.face_count();
 
   const Eigen::VectorXd width = binned.width.cast<double>();
   for (int i = 0; i < n; ++i) {

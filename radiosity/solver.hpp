@@ -31,6 +31,24 @@ struct SolverOptions {
   /// Weight the oracle's transport estimate by the kernel's relative variation over the pair
   /// (LinkOptions::variation_weighted): far links get coarser.
   bool variation_weighted = false;
+  /// From the second pass on, weight each cluster link's samples by the earlier pass's
+  /// radiosity of the sampled patches (LinkOptions::patch_radiosity).
+  /// Off by default: on the Cornell box (3k patches, epsilon 0.005) it lifts the ceiling's
+  /// interior by 0.3% of the 1.7% it lacks, for 20% more solve time (no ray reuse between
+  /// passes), about what a 20% smaller epsilon buys.
+  bool radiosity_weighted = false;
+  /// Element subdivision: up to refine_rounds times, after a round's solve, every element
+  /// that a leaf-to-leaf link's BF error estimate (the oracle's, at refine_epsilon) finds too
+  /// coarse is split in four (mesh/refine.hpp), and the solve runs again from the previous
+  /// round's radiosity. 0 keeps the meshing's patches as the elements.
+  int refine_rounds = 0;
+  /// Threshold of a leaf link's variation estimate (transport x 2 (r_a + r_b) / d, relative to
+  /// the mean radiosity like refine_epsilon) above which its larger element is split.
+  double element_epsilon = 0.02;
+  /// Elements whose bounding box diagonal is below this (m) are not split.
+  double min_element_m = 0.005;
+  /// No further round once the mesh has this many elements.
+  int max_elements = 2000000;
   /// Shadow rays per link; also the number of stratified point pairs per cluster link.
   int shadow_rays = 4;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the

@@ -30,6 +30,38 @@ TEST(Furnace, UniformEmissionAndReflectance) {
   }
 }
 
+TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
+  // Two subdivision rounds with a threshold low enough to split every element: the refined
+  // mesh is the same closed polyhedron, so each input patch must still receive and reflect its
+  // exact share, B = E / (1 - rho) as an area mean over its elements, to the unrefined
+  // sphere's O(edge^2) (kTolerance). Single elements are not held to it: splitting a flat
+  // face shows a +-0.6% variation across it (the same with 16 shadow rays, so not noise),
+  // which a closed enclosure should not have; see the solver's known limitations.
+  std::vector<Material> mats{test::material(0.5, 1.0)};
+  std::vector<Surface> s;
+  s.push_back(test::surface(sphere(), 0, 0.0));
+  Scene scene = test::make_scene(std::move(s), mats, 2);
+  const int base = scene.mesh.face_count();
+  SolverOptions options;
+  options.refine_rounds = 2;
+  options.element_epsilon = 1e-4;
+  options.min_element_m = 0.0;
+  const Solution sol = solve_radiosity(std::move(scene), options);
+  const PatchMesh& m = sol.scene.mesh;
+  EXPECT_EQ(m.face_count(), 16 * base) << "every element split twice";
+  EXPECT_EQ(sol.report.refine_rounds, 2);
+  for (int b = 0; b < sol.scene.grid.bins(); ++b) {
+    std::vector<double> power(base, 0.0), area(base, 0.0);
+    for (int i = 0; i < m.face_count(); ++i) {
+      ASSERT_LT(m.patch(i), base);
+      power[m.patch(i)] += m.area(i) * (sol.reflected(i, b) + sol.emitted(i, b));
+      area[m.patch(i)] += m.area(i);
+    }
+    for (int p = 0; p < base; ++p)
+      ASSERT_NEAR(power[p] / area[p], 2.0, kTolerance * 2.0) << "patch " << p << " bin " << b;
+  }
+}
+
 TEST(Furnace, TwoHemispheresOfDifferentMaterials) {
   // Split the sphere by the sign of z: upper half emits 2 and reflects 0.3, lower emits 0.5
   // and reflects 0.7. Phi = (sum A_j E_j / A) / (1 - sum A_j rho_j / A), B_i = E_i + rho_i Phi.

@@ -1,0 +1,28 @@
+// Element subdivision below the input patches: conforming newest-vertex bisection.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "mesh/patch_mesh.hpp"
+
+namespace relrad {
+
+/// A refined mesh and, per new face, the face of the coarser mesh it lies in.
+struct RefinedMesh {
+  PatchMesh mesh;
+  std::vector<int> parent;
+};
+
+/// Split every marked face (marked[f] != 0) into four by two newest-vertex bisections (Mitchell
+/// 1991; Stevenson 2008): each face bisects across its refinement edge, the edge opposite its
+/// newest vertex (PatchMesh::newest), and its children take the new midpoint as their newest
+/// vertex. Neighbours are bisected as far as needed to keep the mesh conforming (no hanging
+/// vertices within a surface), so vertex values stay continuous where they were. Shapes stay
+/// within a bounded set of similarity classes however often a face is refined. Every child
+/// keeps its parent's material, surface and input patch (PatchMesh::patch). Surfaces keep their
+/// contiguous vertex and face blocks, so the result writes and reads back like any patch mesh.
+/// Deterministic: faces and vertices come out in an order fixed by the input alone.
+RefinedMesh refine_marked(const PatchMesh& mesh, std::span<const unsigned char> marked);
+
+}  // namespace relrad
