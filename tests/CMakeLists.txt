@@ -29,10 +29,13 @@ if(RELRAD_FUZZ)
 endif()
 
 # Benchmarks print figures; they are built here but run by hand (see README), never as tests.
+# reference_tracer.cpp is a part of make_reference, not a program of its own.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+list(FILTER bench_sources EXCLUDE REGEX "/reference_tracer\\.cpp$")
 foreach(src IN LISTS bench_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE relrad_io)
   target_compile_definitions(${name} PRIVATE RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+target_sources(make_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/reference_tracer.cpp)
