@@ -1,6 +1,7 @@
 // make_reference: a Monte Carlo path-traced reference of a scene's reflected radiosity at
 // stratified points, independent of the solver (see tests/scenes/reference/README.md).
-//   make_reference SCENE.json -o OUT.csv [--points 4000] [--paths N] [--seed 1] [--threads 0]
+//   make_reference SCENE.json -o OUT.csv [--points 4000] [--paths 65536] [--seed 1] [--threads 0]
+//                  [--point-seed S]
 //   make_reference --validate        (two exact checks; exit 1 if one fails)
 // Built with the tests, run by hand.
 #include <atomic>
@@ -12,6 +13,7 @@
 #include <iomanip>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -52,6 +54,7 @@ struct Run {
   std::vector<PointEstimate> estimates;
   double seconds = 0, noise_rel_l2 = 0;
   long long total_paths = 0;
+  std::uint64_t point_seed = 1;
 };
 
 /// sqrt(sum w se^2) / sqrt(sum w R^2) over the points.
@@ -106,6 +109,7 @@ void write_csv(const std::string& file, const std::string& scene_path, const Sce
                 run.points.size(), run.total_paths / static_cast<long long>(run.points.size()),
                 static_cast<unsigned long long>(options.seed), run.total_paths, run.seconds);
   out << line;
+  if (run.point_seed != options.seed) out << "# point_seed: " << run.point_seed << '\n';
   std::snprintf(line, sizeof line, "# noise_rel_l2: %.5f\n# bins: %d\n# bin_edges_nm:", run.noise_rel_l2, bins);
   out << line;
   for (double e : scene.grid.edges_nm()) out << ' ' << std::setprecision(12) << e;
@@ -141,9 +145,13 @@ double polygon_irradiance(const Eigen::Vector3d& x, const Eigen::Vector3d& n,
   return 0.5 * std::abs(sum);
 }
 
-/// Area-weighted relative L2 distance of the points' R from exact, and the largest |z| in
-/// standard errors; prints them.
-bool compare(const char* what, const Run& run, const std::vector<double>& exact, double tolerance) {
+/// Area-weighted relative L2 distance of the points' R from exact, the relative error of the
+/// area mean, and the largest |z| in standard errors; prints them. Passes if the mean is within
+/// tolerance, the L2 distance within what the noise explains (or tolerance), and, for z_limit > 0,
+/// every point within z_limit standard errors (not meaningful where next-event estimation has
+/// heavy tails: the batch means are then far from normal).
+bool compare(const char* what, const Run& run, const std::vector<double>& exact, double tolerance,
+             double z_limit) {
   double d2 = 0, r2 = 0, z_max = 0, sum = 0, sum_exact = 0;
   for (std::size_t k = 0; k < run.points.size(); ++k) {
     const double w = run.points[k].weight_m2, r = run.estimates[k].reflected_w_m2;
@@ -153,9 +161,7 @@ bool compare(const char* what, const Run& run, const std::vector<double>& exact,
     z_max = std::max(z_max, std::abs(r - exact[k]) / run.estimates[k].standard_error);
   }
   const double rel_l2 = std::sqrt(d2 / r2), mean_rel = sum / sum_exact - 1.0;
-  // Each point agrees within a few standard errors, the whole within the tolerance (and within
-  // what the estimated noise explains).
-  const bool ok = z_max < 5.0 && std::abs(mean_rel) < tolerance &&
+  const bool ok = (z_limit <= 0 || z_max < z_limit) && std::abs(mean_rel) < tolerance &&
                   rel_l2 < std::max(tolerance, 2.0 * run.noise_rel_l2);
   std::printf("%s: %zu points, %lld paths, %.1f s: rel. L2 error %.2e (noise %.2e), area mean "
               "%+.2e, max |z| %.2f -> %s\n",
@@ -182,7 +188,7 @@ bool validate_direct() {
   std::vector<double> exact;
   for (const SamplePoint& p : run.points)  // R = sum_b width_b rho E = 300 nm x 0.5 x E
     exact.push_back(300.0 * 0.5 * polygon_irradiance(p.x, p.n, lamp));
-  return compare("validate (a) direct light vs contour integral", run, exact, 1e-3);
+  return compare("validate (a) direct light vs contour integral", run, exact, 1e-3, 5.0);
 }
 
 /// (b) A closed inward sphere (radius 1 m, tessellated: a closed polyhedron), every face emitting
@@ -207,7 +213,7 @@ bool validate_furnace() {
   std::printf("validate (b) furnace: absorbed / emitted power = %.6f\n",
               absorbed / (std::numbers::pi * 300.0 * area));
   return compare("validate (b) closed-sphere furnace vs E / (1 - rho)", run,
-                 std::vector<double>(run.points.size(), 300.0 * std::numbers::pi), 1e-3);
+                 std::vector<double>(run.points.size(), 300.0 * std::numbers::pi), 1e-3, 0.0);
 }
 
 /// The grid and every material's bin averages, so a scene's binning can be checked by eye.
@@ -236,6 +242,9 @@ int main(int argc, char** argv) {
   app.add_option("--points", points, "at least this many points")->capture_default_str()->check(CLI::Range(1, 100000000));
   app.add_option("--paths", options.paths, "paths per point (rounded up to a multiple of 16)")->capture_default_str()->check(CLI::Range(16, 1 << 30));
   app.add_option("--seed", options.seed, "random seed")->capture_default_str();
+  std::optional<std::uint64_t> point_seed;
+  app.add_option("--point-seed", point_seed,
+                 "seed of the points (default: --seed); another --seed at the same points checks the noise");
   app.add_option("--threads", threads, "threads (0: all)")->check(CLI::NonNegativeNumber);
   app.add_flag("--validate", validate, "run the two exact checks first");
   CLI11_PARSE(app, argc, argv);
@@ -259,10 +268,11 @@ int main(int argc, char** argv) {
     const Scene scene = load_input_triangles(text.str(), scene_file, fs::path(scene_file).parent_path());
     const BinnedMaterials binned = bin_materials(scene);
     print_bins(scene, binned);
-    std::vector<SamplePoint> sampled = sample_points(scene, binned, points, options.seed, false);
+    std::vector<SamplePoint> sampled = sample_points(scene, binned, points, point_seed.value_or(options.seed), false);
     std::printf("%s: %d triangles, %d bins, %zu points, %d paths each\n", scene_file.c_str(),
                 scene.mesh.face_count(), scene.grid.bins(), sampled.size(), options.paths);
-    const Run run = trace_points(scene, std::move(sampled), options, true);
+    Run run = trace_points(scene, std::move(sampled), options, true);
+    run.point_seed = point_seed.value_or(options.seed);
     write_csv(output, scene_file, scene, run, options);
     std::printf("%lld paths in %.1f s: %.3g paths/s; noise_rel_l2 %.5f -> %s\n", run.total_paths,
                 run.seconds, run.total_paths / run.seconds, run.noise_rel_l2, output.c_str());
