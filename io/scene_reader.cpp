@@ -22,7 +22,7 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   m_checker.string(root, "description", false);
   scene.grid = read_grid(root);
   scene.max_beta = scene.grid.max_beta_supported();
-  const MeshingChoice meshing = read_meshing(root);
+  const MeshingChoice meshing = apply_meshing_override(read_meshing(root));
   if (const auto spectra = m_checker.member(root, "spectra", false))
     m_spectra.read_library(*spectra);
   read_materials(root, scene);
@@ -108,6 +108,21 @@ MeshingChoice SceneReader::read_meshing(const JsonNode& root) {
     choice.options.patch_count = *count;
   if (const auto angle = m_checker.number(*node, "sharp_angle_deg", false, between(0.0, 180.0)))
     choice.options.sharp_angle_deg = *angle;
+  return choice;
+}
+
+// The caller's meshing in place of the file's (which read_meshing has checked all the same).
+MeshingChoice SceneReader::apply_meshing_override(MeshingChoice file_choice) {
+  if (!m_meshing_override) return file_choice;
+  const MeshingOptions& o = *m_meshing_override;
+  if (o.patch_count < 0 || o.patch_count > m_limits.max_patch_count)
+    m_checker.error("/meshing", "overridden patch_count " + std::to_string(o.patch_count) +
+                                    " is outside [0, " + std::to_string(m_limits.max_patch_count) + "]");
+  if (!(o.sharp_angle_deg >= 0.0 && o.sharp_angle_deg <= 180.0))
+    m_checker.error("/meshing", "overridden sharp_angle_deg " + format_number(o.sharp_angle_deg) +
+                                    " is outside [0, 180]");
+  MeshingChoice choice;
+  choice.options = o;
   return choice;
 }
 
@@ -238,14 +253,16 @@ std::string fnv1a_hex(std::string_view bytes) {
   return out.str();
 }
 
-Scene load_scene_text(std::string_view text, const std::string& display_name,
-                      const std::filesystem::path& base_dir, Diagnostics& diagnostics,
-                      const SceneLimits& limits) {
+namespace {
+
+Scene load_text(std::string_view text, const std::string& display_name,
+                const std::filesystem::path& base_dir, Diagnostics& diagnostics,
+                const SceneLimits& limits, std::optional<MeshingOptions> meshing_override) {
   Scene scene;
   scene.source_file = display_name;
   scene.source_hash = fnv1a_hex(text);
   if (const auto root = parse_json_text(text, display_name, diagnostics)) {
-    detail::SceneReader reader(display_name, base_dir, diagnostics, limits);
+    detail::SceneReader reader(display_name, base_dir, diagnostics, limits, meshing_override);
     reader.read(*root, scene);
   }
   if (diagnostics.has_errors()) throw InputError(diagnostics);
@@ -255,7 +272,8 @@ Scene load_scene_text(std::string_view text, const std::string& display_name,
   return scene;
 }
 
-Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
+Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
+                std::optional<MeshingOptions> meshing_override) {
   const std::string name = file.string();
   std::ifstream in(file, std::ios::binary);
   if (!in || std::filesystem::is_directory(file)) {
@@ -263,7 +281,24 @@ Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
     throw InputError(diagnostics);
   }
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return load_scene_text(text, name, file.parent_path(), diagnostics);
+  return load_text(text, name, file.parent_path(), diagnostics, {}, meshing_override);
+}
+
+}  // namespace
+
+Scene load_scene_text(std::string_view text, const std::string& display_name,
+                      const std::filesystem::path& base_dir, Diagnostics& diagnostics,
+                      const SceneLimits& limits) {
+  return load_text(text, display_name, base_dir, diagnostics, limits, std::nullopt);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
+  return load_file(file, diagnostics, std::nullopt);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const MeshingOptions& meshing) {
+  return load_file(file, diagnostics, meshing);
 }
 
 }  // namespace relrad

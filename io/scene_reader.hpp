@@ -37,6 +37,13 @@ struct SceneLimits {
 /// diagnostics and copied to Scene::warnings.
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics);
 
+/// load_scene with the file's "meshing" replaced by meshing (patch_count and sharp_angle_deg;
+/// patch_count 0 keeps the input triangles): for sweeps over patch counts without editing the
+/// file (tests/bench/bench_accuracy.cpp). The file's own "meshing" is still checked, and shapes
+/// with their own "patch_size" keep it.
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const MeshingOptions& meshing);
+
 /// The same for scene text already in memory; display_name names it in messages and base_dir
 /// resolves the files it names.
 Scene load_scene_text(std::string_view text, const std::string& display_name,

@@ -38,9 +38,10 @@ struct MeshingChoice {
 class SceneReader {
  public:
   SceneReader(const std::string& display_name, const std::filesystem::path& base_dir,
-              Diagnostics& diagnostics, const SceneLimits& limits)
+              Diagnostics& diagnostics, const SceneLimits& limits,
+              std::optional<MeshingOptions> meshing_override = std::nullopt)
       : m_checker(display_name, diagnostics), m_spectra(m_checker, base_dir),
-        m_base_dir(base_dir), m_limits(limits) {}
+        m_base_dir(base_dir), m_limits(limits), m_meshing_override(meshing_override) {}
 
   void read(const nlohmann::json& root, Scene& scene);
 
@@ -48,6 +49,7 @@ class SceneReader {
   void read_version(const JsonNode& root);
   WavelengthGrid read_grid(const JsonNode& root);
   MeshingChoice read_meshing(const JsonNode& root);
+  MeshingChoice apply_meshing_override(MeshingChoice file_choice);
   void read_materials(const JsonNode& root, Scene& scene);
   void read_shapes(const JsonNode& root);
   void read_shape(const JsonNode& shape);
@@ -64,6 +66,7 @@ class SceneReader {
   SpectrumReader m_spectra;
   std::filesystem::path m_base_dir;
   SceneLimits m_limits;
+  std::optional<MeshingOptions> m_meshing_override;  // replaces the file's "meshing" if set
   std::map<std::string, int> m_material_index;
   std::vector<bool> m_material_used;
   std::vector<std::string> m_material_pointer;

@@ -24,6 +24,14 @@ relrad_test_suite(radiosity relrad_radiosity)
 relrad_test_suite(view relrad_view)
 relrad_test_suite(io relrad_io)
 
+# Reference points and accuracy measures (tests/support), shared by bench_accuracy and the
+# accuracy tests in tests/accuracy.
+file(GLOB support_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(relrad_reference STATIC ${support_sources})
+target_include_directories(relrad_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(relrad_reference PUBLIC relrad_io)
+relrad_test_suite(accuracy relrad_reference)
+
 if(RELRAD_FUZZ)
   add_subdirectory(fuzz)
 endif()
@@ -34,5 +42,8 @@ foreach(src IN LISTS bench_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE relrad_io)
+  if(name MATCHES "^(bench_accuracy|make_self_reference)$")
+    target_link_libraries(${name} PRIVATE relrad_reference)
+  endif()
   target_compile_definitions(${name} PRIVATE RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

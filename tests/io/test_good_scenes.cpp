@@ -146,5 +146,36 @@ TEST(GoodScene, TransformsApplyScaleThenRotateThenTranslate) {
   expect_normals(scene, 0, {0, -1, 0});
 }
 
+// load_scene with MeshingOptions replaces the file's "meshing" (patch_count 10000 in
+// cornell_rgb.json) and keeps everything else.
+TEST(GoodScene, MeshingOverrideReplacesTheFilesPatchCount) {
+  Diagnostics diagnostics;
+  MeshingOptions meshing;
+  meshing.patch_count = 1000;
+  const Scene scene = load_scene(source / "tests/scenes/cornell_rgb.json", diagnostics, meshing);
+  // patch_count is met within 5% (MeshingOptions).
+  EXPECT_NEAR(scene.mesh.face_count(), 1000, 50);
+  EXPECT_EQ(scene.grid.bins(), 3);
+  EXPECT_DOUBLE_EQ(scene.grid.min_nm(), 400.0);
+  const Scene file_meshing = load(source / "tests/scenes/cornell_rgb.json");
+  EXPECT_NEAR(file_meshing.mesh.face_count(), 10000, 500);
+  // Same surfaces: equal areas but for the red wall, a non-planar quad (one corner is 3.2 mm off
+  // the plane of the other three), whose remeshed chords differ by 1.5e-7 m^2 between the two meshes.
+  EXPECT_NEAR(scene.mesh.total_area(), file_meshing.mesh.total_area(), 1e-6);
+
+  Diagnostics refused;
+  meshing.patch_count = -5;
+  try {
+    load_scene(source / "tests/scenes/cornell_rgb.json", refused, meshing);
+    FAIL() << "a negative patch_count was accepted";
+  } catch (const InputError& e) {
+    ASSERT_EQ(e.diagnostics().error_count(), 1);
+    for (const Diagnostic& d : e.diagnostics().all()) {
+      if (d.severity != Diagnostic::Severity::Error) continue;
+      EXPECT_NE(d.message.find("overridden patch_count -5"), std::string::npos) << d.format();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace relrad

@@ -1,0 +1,115 @@
+// The accuracy pipeline on a real solve, and the regression bound of the Cornell box (3 bins,
+// tests/scenes/cornell_rgb.json) at 1000 patches against its path-traced reference.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "io/scene_reader.hpp"
+#include "radiosity/solver.hpp"
+#include "reference_points.hpp"
+#include "view/scene_view.hpp"
+
+namespace relrad {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path scene_file = fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/cornell_rgb.json";
+
+Solution solve_cornell(int patch_count) {
+  Diagnostics diagnostics;
+  MeshingOptions meshing;
+  meshing.patch_count = patch_count;
+  return solve_radiosity(load_scene(scene_file, diagnostics, meshing), SolverOptions{});
+}
+
+// Points sampled from a solution's own values, written and read back, give that solution zero
+// error: this checks the locating, the file round trip and the formula together.
+TEST(AccuracyPipeline, SelfReferenceGivesZeroError) {
+  const Solution solution = solve_cornell(1000);
+  const SceneView view(solution);
+  const fs::path file = fs::temp_directory_path() / "relrad_test_self_reference.csv";
+  for (SelfValues kind : {SelfValues::View, SelfValues::Element}) {
+    const bool shown = kind == SelfValues::View;
+    SCOPED_TRACE(shown ? "vertex reconstruction" : "element values");
+    write_reference(file, sample_self_reference(view, 2000, 1, scene_file.string(), "", kind));
+    const ReferenceFile reference = read_reference(file);
+    ASSERT_GE(reference.points.size(), 1990u);  // per-surface rounding of 2000
+    const PointValues values = evaluate_at_points(view, reference);
+    // Every point lies on the mesh it is looked up in: the 2e-5 m ray finds each one.
+    EXPECT_EQ(values.longer_ray, 0);
+    EXPECT_EQ(values.nearest_face, 0);
+    // The view values differ only by the 9-digit print of positions and values and by float
+    // barycentrics (3e-8 m at 0.5 m moves a value by ~1e-6 relative at the steepest gradients).
+    // Element values: each point is evaluated on the face it was sampled on, unless it lies
+    // within float precision of an edge (deterministic here: one such point of ~2000 would
+    // add ~0.007).
+    EXPECT_LT(relative_l2_error(reference, shown ? values.view : values.element), 1e-5);
+    // And the other kind is not the same: the measure tells element values from the view's.
+    EXPECT_GT(relative_l2_error(reference, shown ? values.element : values.view), 0.01);
+    for (const ReferencePoint& p : reference.points)  // the walls are 0.55 m squares
+      ASSERT_LE(p.edge_m, 0.28) << p.line;
+  }
+  fs::remove(file);
+}
+
+// A point off the solution's surfaces is refused, naming its line.
+TEST(AccuracyPipeline, UnknownSurfaceIsRefusedNamingTheLine) {
+  const Solution solution = solve_cornell(300);
+  const SceneView view(solution);
+  ReferenceFile reference = sample_self_reference(view, 50, 1, "test", "test");
+  reference.file = "ref.csv";
+  reference.points[3].surface = "sofa";
+  reference.points[3].line = 12;
+  try {
+    evaluate_at_points(view, reference);
+    FAIL() << "no error";
+  } catch (const ReferenceError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("ref.csv:12: surface \"sofa\"", 0), 0u) << e.what();
+  }
+}
+
+// The path-traced reference (tests/bench/make_reference.cpp); RELRAD_ACCURACY_REFERENCE names
+// another file of the same scene for local checks.
+fs::path reference_file() {
+  if (const char* env = std::getenv("RELRAD_ACCURACY_REFERENCE")) return env;
+  return fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/reference/cornell_rgb.csv";
+}
+
+// Bound on the relative L2 error of the element values at patch_count 1000, default solver
+// (seed 1). PROVISIONAL, measured against a stand-in: a self reference (make_self_reference,
+// 30k patches, epsilon 0.002, 16 shadow rays, 20,001 points), where seed 1 gives 0.0955 and
+// seeds 1-8 give 0.0951-0.0958. Margin 0.0025: 3x that seed range (a change that only
+// reshuffles the random streams moves the error like a new seed does) plus the reference's
+// noise, which enters as sqrt(e^2 + noise^2) - e = 1e-5 for noise_rel_l2 0.0015 at e ~ 0.1.
+// Once the path-traced file is in place: measure seed 1 and seeds 1-8 again
+// (bench_accuracy REF SCENE patch_count=1000,seed=N ...) and set measured + the same margin.
+constexpr double element_error_bound = 0.098;
+
+TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
+  const fs::path file = reference_file();
+  if (!fs::exists(file)) GTEST_SKIP() << "no reference yet at " << file;
+  const ReferenceFile reference = read_reference(file);
+  const Solution solution = solve_cornell(1000);
+  const SceneView view(solution);
+  const PointValues values = evaluate_at_points(view, reference);
+  const double e = relative_l2_error(reference, values.element);
+  std::printf("%d faces, %zu points (%d longer ray, %d nearest face): element error %.4f, "
+              "view %.4f; interior %.4f, %.4f; reference noise %g\n",
+              solution.scene.mesh.face_count(), reference.points.size(), values.longer_ray,
+              values.nearest_face, e, relative_l2_error(reference, values.view),
+              relative_l2_error(reference, values.element, smooth_interior_edge_m),
+              relative_l2_error(reference, values.view, smooth_interior_edge_m),
+              reference.noise_rel_l2);
+  for (const SurfaceBias& s : surface_bias(reference, values.element))
+    std::printf("  %-22s solver / reference mean %.4f\n", s.surface.c_str(), s.ratio());
+  // Points the rays miss are fine in number (the red wall is not planar, so a coarse mesh of it
+  // is up to 0.1 mm off a fine one), but more than 5% would mean a different geometry.
+  EXPECT_LT(values.nearest_face, static_cast<int>(reference.points.size() / 20));
+  EXPECT_LE(e, element_error_bound);
+}
+
+}  // namespace
+}  // namespace relrad

@@ -1,0 +1,125 @@
+// The setting keys of the accuracy benchmark, one table row each (accuracy_setting.hpp).
+#include "accuracy_setting.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <sstream>
+#include <vector>
+
+namespace relrad {
+
+namespace {
+
+struct Key {
+  const char* name;
+  const char* help;
+  std::function<void(AccuracySetting&, const std::string&)> apply;
+  std::function<std::string()> default_text;
+};
+
+template <typename T>
+T parse_value(const std::string& key, const std::string& text) {
+  T value{};
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end)
+    throw std::invalid_argument("setting " + key + ": \"" + text + "\" is not a valid number");
+  if constexpr (std::is_floating_point_v<T>)
+    if (!std::isfinite(value)) throw std::invalid_argument("setting " + key + ": not finite");
+  return value;
+}
+
+bool parse_bool(const std::string& key, const std::string& text) {
+  if (text == "1" || text == "true") return true;
+  if (text == "0" || text == "false") return false;
+  throw std::invalid_argument("setting " + key + ": \"" + text + "\" is not 0, 1, true or false");
+}
+
+template <typename T>
+std::string to_text(T x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// A row that sets one SolverOptions field.
+template <typename T>
+Key solver_key(const char* name, const char* help, T SolverOptions::*field) {
+  return {name, help,
+          [name, field](AccuracySetting& s, const std::string& v) {
+            if constexpr (std::is_same_v<T, bool>)
+              s.solver.*field = parse_bool(name, v);
+            else
+              s.solver.*field = parse_value<T>(name, v);
+          },
+          [field] { return to_text(SolverOptions{}.*field); }};
+}
+
+// A row that sets one MeshingOptions field, replacing the scene's meshing.
+template <typename T>
+Key meshing_key(const char* name, const char* help, T MeshingOptions::*field) {
+  return {name, help,
+          [name, field](AccuracySetting& s, const std::string& v) {
+            if (!s.meshing) s.meshing = MeshingOptions{};
+            (*s.meshing).*field = parse_value<T>(name, v);
+          },
+          [] { return std::string("the scene's"); }};
+}
+
+const std::vector<Key>& keys() {
+  static const std::vector<Key> table = {
+      meshing_key("patch_count", "faces of the patch mesh (replaces the scene's meshing)",
+                  &MeshingOptions::patch_count),
+      meshing_key("sharp_angle_deg", "crease angle, degrees (replaces the scene's meshing)",
+                  &MeshingOptions::sharp_angle_deg),
+      solver_key("epsilon", "link refinement threshold (SolverOptions::refine_epsilon)",
+                 &SolverOptions::refine_epsilon),
+      solver_key("refine_epsilon", "the same as epsilon", &SolverOptions::refine_epsilon),
+      solver_key("shadow_rays", "shadow rays per link", &SolverOptions::shadow_rays),
+      solver_key("refine_passes", "link refinement passes", &SolverOptions::refine_passes),
+      solver_key("first_pass_factor", "epsilon factor of the first pass",
+                 &SolverOptions::first_pass_factor),
+      solver_key("variation_weighted", "0/1: variation-weighted link oracle",
+                 &SolverOptions::variation_weighted),
+      solver_key("tolerance", "stop when the residual power / emitted is below",
+                 &SolverOptions::tolerance),
+      solver_key("max_iterations", "iteration cap", &SolverOptions::max_iterations),
+      solver_key("escape_rays", "escape rays per patch", &SolverOptions::escape_rays),
+      solver_key("threads", "TBB threads, 0 = all cores", &SolverOptions::threads),
+      solver_key("seed", "seed of the random streams", &SolverOptions::seed),
+  };
+  return table;
+}
+
+}  // namespace
+
+AccuracySetting parse_setting(const std::string& text) {
+  AccuracySetting setting;
+  setting.text = text;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument("setting \"" + item + "\" is not key=value");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    const auto& table = keys();
+    const auto it = std::find_if(table.begin(), table.end(),
+                                 [&](const Key& k) { return key == k.name; });
+    if (it == table.end())
+      throw std::invalid_argument("unknown setting \"" + key + "\"; known:\n" +
+                                  setting_keys_help());
+    it->apply(setting, value);
+  }
+  return setting;
+}
+
+std::string setting_keys_help() {
+  std::string out;
+  for (const Key& k : keys())
+    out += std::string("  ") + k.name + ": " + k.help + " (default " + k.default_text() + ")\n";
+  return out;
+}
+
+}  // namespace relrad
