@@ -79,18 +79,17 @@ fs::path reference_file() {
 }
 
 // Bound on the relative L2 error of the element values at patch_count 1000, default solver
-// (seed 1). PROVISIONAL, measured against a stand-in: a self reference (make_self_reference,
-// 30k patches, epsilon 0.002, 16 shadow rays, 20,001 points), where seed 1 gives 0.0955 and
-// seeds 1-8 give 0.0951-0.0958. Margin 0.0025: 3x that seed range (a change that only
-// reshuffles the random streams moves the error like a new seed does) plus the reference's
-// noise, which enters as sqrt(e^2 + noise^2) - e = 1e-5 for noise_rel_l2 0.0015 at e ~ 0.1.
-// Once the path-traced file is in place: measure seed 1 and seeds 1-8 again
-// (bench_accuracy REF SCENE patch_count=1000,seed=N ...) and set measured + the same margin.
-constexpr double element_error_bound = 0.098;
+// (seed 1), against the committed path-traced reference (tests/scenes/reference/cornell_rgb.csv,
+// noise_rel_l2 0.0014). Measured: seed 1 gives 0.1073, seeds 1-8 give 0.1068-0.1083
+// (bench_accuracy tests/scenes/reference/cornell_rgb.csv tests/scenes/cornell_rgb.json
+// patch_count=1000,seed=N ...). Margin 0.0045: 3x that seed range (a change that only
+// reshuffles the random streams moves the error like a new seed does); the reference's noise
+// enters as sqrt(e^2 + noise^2) - e = 1e-5 at e ~ 0.1. A solver change that lowers the error
+// should lower this bound with it.
+constexpr double element_error_bound = 0.112;
 
 TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   const fs::path file = reference_file();
-  if (!fs::exists(file)) GTEST_SKIP() << "no reference yet at " << file;
   const ReferenceFile reference = read_reference(file);
   const Solution solution = solve_cornell(1000);
   const SceneView view(solution);

@@ -158,7 +158,7 @@ TEST(GoodScene, MeshingOverrideReplacesTheFilesPatchCount) {
   EXPECT_EQ(scene.grid.bins(), 3);
   EXPECT_DOUBLE_EQ(scene.grid.min_nm(), 400.0);
   const Scene file_meshing = load(source / "tests/scenes/cornell_rgb.json");
-  EXPECT_NEAR(file_meshing.mesh.face_count(), 10000, 500);
+  EXPECT_NEAR(file_meshing.mesh.face_count(), 3000, 150);  // the file says 3000
   // Same surfaces: equal areas but for the red wall, a non-planar quad (one corner is 3.2 mm off
   // the plane of the other three), whose remeshed chords differ by 1.5e-7 m^2 between the two meshes.
   EXPECT_NEAR(scene.mesh.total_area(), file_meshing.mesh.total_area(), 1e-6);
