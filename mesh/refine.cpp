@@ -28,32 +28,19 @@ std::array<int, 3> rotated(const PatchMesh& mesh, int f) {
 /// edge also bisects its refinement edge", which is what makes the result conforming.
 class EdgeMarks {
  public:
-  explicit EdgeMarks(const PatchMesh& mesh) : m_mesh(mesh) {
-    for (int f = 0; f < mesh.face_count(); ++f) {
-      const auto t = mesh.triangle(f);
-      for (int k = 0; k < 3; ++k) {
-        auto& faces = m_faces.try_emplace(edge_key(t[k], t[(k + 1) % 3]), -1, -1).first->second;
-        (faces.first < 0 ? faces.first : faces.second) = f;
-      }
-    }
-  }
+  explicit EdgeMarks(const PatchMesh& mesh) : m_mesh(mesh), m_neighbours(edge_neighbours(mesh)) {}
 
   void close(std::span<const unsigned char> marked) {
-    std::vector<std::uint64_t> work;
-    for (int f = 0; f < m_mesh.face_count(); ++f) {
-      if (!marked[f]) continue;
-      const auto t = m_mesh.triangle(f);
-      for (int k = 0; k < 3; ++k) mark(edge_key(t[k], t[(k + 1) % 3]), work);
-    }
+    std::vector<std::pair<int, int>> work;  // (face, edge k) whose edge was just marked
+    for (int f = 0; f < m_mesh.face_count(); ++f)
+      if (marked[f])
+        for (int k = 0; k < 3; ++k) mark(f, k, work);
     while (!work.empty()) {
-      const std::uint64_t e = work.back();
+      const auto [f, k] = work.back();
       work.pop_back();
-      const auto [f0, f1] = m_faces.at(e);
-      for (int f : {f0, f1}) {
-        if (f < 0) continue;
-        const auto r = rotated(m_mesh, f);
-        mark(edge_key(r[0], r[1]), work);
-      }
+      mark(f, refinement_edge(f), work);
+      const int g = m_neighbours[f][k];
+      if (g >= 0) mark(g, refinement_edge(g), work);
     }
   }
 
@@ -62,13 +49,17 @@ class EdgeMarks {
   int& midpoint(int a, int b) { return m_midpoint.at(edge_key(a, b)); }
 
  private:
-  void mark(std::uint64_t e, std::vector<std::uint64_t>& work) {
-    if (m_midpoint.emplace(e, -1).second) work.push_back(e);
+  // Edge k of a face runs from corner k to corner k+1; the refinement edge is opposite the
+  // newest corner.
+  int refinement_edge(int f) const { return (m_mesh.newest(f) + 1) % 3; }
+  void mark(int f, int k, std::vector<std::pair<int, int>>& work) {
+    const auto t = m_mesh.triangle(f);
+    if (m_midpoint.emplace(edge_key(t[k], t[(k + 1) % 3]), -1).second) work.emplace_back(f, k);
   }
 
   const PatchMesh& m_mesh;
-  std::unordered_map<std::uint64_t, std::pair<int, int>> m_faces;  // edge -> its 1-2 faces
-  std::unordered_map<std::uint64_t, int> m_midpoint;               // marked edge -> vertex
+  std::vector<std::array<int, 3>> m_neighbours;
+  std::unordered_map<std::uint64_t, int> m_midpoint;  // marked edge -> vertex
 };
 
 /// One surface's refined triangles in local vertex indices, with the parent of each.
@@ -130,6 +121,21 @@ class Bisector {
 };
 
 }  // namespace
+
+std::vector<std::array<int, 3>> edge_neighbours(const PatchMesh& mesh) {
+  std::unordered_map<std::uint64_t, std::pair<int, int>> first;  // edge -> (face, k)
+  std::vector<std::array<int, 3>> out(mesh.face_count(), {-1, -1, -1});
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const auto t = mesh.triangle(f);
+    for (int k = 0; k < 3; ++k) {
+      const auto [it, fresh] = first.try_emplace(edge_key(t[k], t[(k + 1) % 3]), f, k);
+      if (fresh) continue;
+      out[f][k] = it->second.first;
+      out[it->second.first][it->second.second] = f;
+    }
+  }
+  return out;
+}
 
 RefinedMesh refine_marked(const PatchMesh& mesh, std::span<const unsigned char> marked) {
   EdgeMarks marks(mesh);

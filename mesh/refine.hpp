@@ -1,6 +1,7 @@
 // Element subdivision below the input patches: conforming newest-vertex bisection.
 #pragma once
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -13,6 +14,11 @@ struct RefinedMesh {
   PatchMesh mesh;
   std::vector<int> parent;
 };
+
+/// Per face, the face across each edge (edge k runs from corner k to corner k + 1 of
+/// PatchMesh::triangle), or -1 on a boundary. Faces meet only where they share vertices: not
+/// across creases, where the patch mesh splits its vertices, nor across surfaces.
+std::vector<std::array<int, 3>> edge_neighbours(const PatchMesh& mesh);
 
 /// Split every marked face (marked[f] != 0) into four by two newest-vertex bisections (Mitchell
 /// 1991; Stevenson 2008): each face bisects across its refinement edge, the edge opposite its

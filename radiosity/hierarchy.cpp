@@ -82,11 +82,12 @@ int children(const ClusterTree& tree, Pair p, PairAction action, Pair* out) {
   }
 }
 
-/// Breadth-first refinement from the root's self-link; returns the linked pairs in a fixed
+/// Breadth-first refinement from the frontier (the root's self-link first); returns the linked pairs in a fixed
 /// order (each round's pairs in the order of their parents). Each round classifies in
 /// parallel, counts every pair's outputs, and writes them at prefix-sum offsets in parallel.
-std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle) {
-  std::vector<Pair> frontier{{0, 0}}, next, linked;
+std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle,
+                               std::vector<Pair> frontier) {
+  std::vector<Pair> next, linked;
   std::vector<PairAction> action;
   std::vector<long long> at;  // per frontier pair: first output slot in next
   while (!frontier.empty()) {
@@ -115,25 +116,6 @@ std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle
     frontier.swap(next);
   }
   return linked;
-}
-
-/// LinkSet::subdivide for the linked pairs: the oracle's verdict per leaf pair in parallel into
-/// fixed slots, then marked in order.
-std::vector<unsigned char> marks_for_subdivision(const ClusterTree& tree, const LinkOracle& oracle,
-                                                 const std::vector<Pair>& pairs,
-                                                 const LinkOptions& options) {
-  std::vector<int> target(pairs.size(), -1);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 4096),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t k = r.begin(); k != r.end(); ++k)
-                        if (tree.node(pairs[k].a).leaf() && tree.node(pairs[k].b).leaf())
-                          target[k] = oracle.subdivide(pairs[k].a, pairs[k].b,
-                                                       options.min_element_m);
-                    });
-  std::vector<unsigned char> marks(tree.order().size(), 0);
-  for (int t : target)
-    if (t >= 0) marks[tree.node(t).patch] = 1;
-  return marks;
 }
 
 class Sampler {
@@ -234,6 +216,7 @@ struct HalfLink {
 struct Scratch {
   std::vector<Ray> slots, rays;
   std::vector<Weights> slot_g, g, t;
+  std::vector<unsigned char> resplit;
   std::vector<unsigned char> hit;
   std::vector<std::size_t> at;
 };
@@ -243,7 +226,8 @@ struct Scratch {
 void finish_block(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
                   std::vector<Candidate>& block, int k_total, std::vector<HalfLink>& out,
                   LinkSet& links, Scratch& scratch,
-                  bool keep, std::vector<std::pair<std::uint64_t, double>>& cache) {
+                  bool keep, std::vector<std::pair<std::uint64_t, double>>& cache,
+                  const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again) {
   const std::size_t n = block.size();
   if (scratch.slots.size() < n * k_total) {
     scratch.slots.resize(n * k_total);
@@ -253,6 +237,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
     scratch.hit.resize(n * k_total);
   }
   if (scratch.t.size() < n) scratch.t.resize(n);
+  if (scratch.resplit.size() < n) scratch.resplit.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c)
@@ -285,17 +270,27 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c) {
+                        scratch.resplit[c] = 0;
                         if (block[c].cached >= 0.0) {
                           scratch.t[c] = {block[c].cached, block[c].cached};
                           continue;
                         }
                         Weights t;
+                        int blocked = 0;
                         for (int k = 0; k < block[c].count; ++k)
                           if (!scratch.hit[block[c].first + k]) {
                             t.ab += scratch.g[block[c].first + k].ab;
                             t.ba += scratch.g[block[c].first + k].ba;
+                          } else {
+                            ++blocked;
                           }
                         scratch.t[c] = t;
+                        const bool cluster = !(tree.node(block[c].a).leaf() &&
+                                               tree.node(block[c].b).leaf());
+                        scratch.resplit[c] =
+                            visibility_limit > 0.0 && cluster && blocked > 0 &&
+                            blocked < block[c].count &&
+                            oracle.pair_error(block[c].a, block[c].b) > visibility_limit;
                       }
                     });
   // Output slots: two half-links per pair with a nonzero form factor, in candidate order.
@@ -304,7 +299,8 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   scratch.at.resize(n);
   for (std::size_t c = 0; c < n; ++c) {
     scratch.at[c] = count;
-    count += scratch.t[c].ab > 0.0 || scratch.t[c].ba > 0.0 ? 2 : 0;
+    if (scratch.resplit[c]) again.push_back({block[c].a, block[c].b});
+    count += !scratch.resplit[c] && (scratch.t[c].ab > 0.0 || scratch.t[c].ba > 0.0) ? 2 : 0;
     links.reused_pairs += block[c].cached >= 0.0 ? 1 : 0;
   }
   out.resize(base + count);
@@ -314,8 +310,12 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
       [&](const tbb::blocked_range<std::size_t>& r, long long leaves) {
         for (std::size_t c = r.begin(); c != r.end(); ++c) {
           const Weights t = scratch.t[c];
-          if (keep) cache[cache_base + c] = {pair_key(block[c].a, block[c].b), t.ab};
-          if (t.ab <= 0.0 && t.ba <= 0.0) continue;
+          // A pair split for its visibility is cached as unknown (-1), so that a later build
+          // that links it again casts its rays again and splits it again.
+          if (keep)
+            cache[cache_base + c] = {pair_key(block[c].a, block[c].b),
+                                     scratch.resplit[c] ? -1.0 : t.ab};
+          if (scratch.resplit[c] || (t.ab <= 0.0 && t.ba <= 0.0)) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
           out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab)};
@@ -345,8 +345,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   links.offsets.assign(nodes + 1, 0);
   if (nodes == 0) return links;
   const LinkOracle oracle(tree, options);
-  const std::vector<Pair> pairs = refine_pairs(tree, oracle);
-  if (options.mark_elements) links.subdivide = marks_for_subdivision(tree, oracle, pairs, options);
+  std::vector<Pair> pairs = refine_pairs(tree, oracle, {{0, 0}});
   if (progress) progress(0.1);
 
   const Sampler sampler(mesh, tree, options);
@@ -359,26 +358,40 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   std::vector<Candidate> block;
   Scratch scratch;
   if (options.keep_pairs) links.pairs.entries.reserve(pairs.size());
-  for (std::size_t start = 0; start < pairs.size(); start += block_size) {
-    const std::size_t end = std::min(pairs.size(), start + block_size);
-    block.clear();
-    block.resize(end - start);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(start, end, 1024),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t k = r.begin(); k != r.end(); ++k) {
-                          const Pair p = pairs[k];
-                          // A cached value is unweighted: with radiosity weights only leaf
-                          // pairs (weight 1 at both ends) may take it.
-                          const bool reusable = options.reuse && (options.patch_radiosity.empty() ||
-                                                                  (tree.node(p.a).leaf() &&
-                                                                   tree.node(p.b).leaf()));
-                          block[k - start] = {p.a, p.b, 0, 0,
-                                              reusable ? options.reuse->find(p.a, p.b) : -1.0};
-                        }
-                      });
-    finish_block(sampler, engine, tree, block, k_total, half, links, scratch, options.keep_pairs,
-                 links.pairs.entries);
-    if (progress) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
+  const double visibility_limit = options.visibility_epsilon * options.b_reference;
+  for (int round = 0; !pairs.empty(); ++round) {
+    std::vector<Pair> again;
+    const double limit = round < options.visibility_rounds ? visibility_limit : 0.0;
+    for (std::size_t start = 0; start < pairs.size(); start += block_size) {
+      const std::size_t end = std::min(pairs.size(), start + block_size);
+      block.clear();
+      block.resize(end - start);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(start, end, 1024),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t k = r.begin(); k != r.end(); ++k) {
+                            const Pair p = pairs[k];
+                            // A cached value is unweighted: with radiosity weights only leaf
+                            // pairs (weight 1 at both ends) may take it.
+                            const bool reusable =
+                                options.reuse && (options.patch_radiosity.empty() ||
+                                                  (tree.node(p.a).leaf() && tree.node(p.b).leaf()));
+                            block[k - start] = {p.a, p.b, 0, 0,
+                                                reusable ? options.reuse->find(p.a, p.b) : -1.0};
+                          }
+                        });
+      finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
+                   options.keep_pairs, links.pairs.entries, oracle, limit, again);
+      if (progress && round == 0) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
+    }
+    // Pairs split for their visibility go back through the oracle as their children.
+    std::vector<Pair> frontier;
+    for (const Pair& p : again) {
+      Pair c[3];
+      const int m = children(tree, p, oracle.split_action(p.a, p.b), c);
+      frontier.insert(frontier.end(), c, c + m);
+    }
+    links.visibility_splits += static_cast<long long>(again.size());
+    pairs = frontier.empty() ? std::vector<Pair>{} : refine_pairs(tree, oracle, std::move(frontier));
   }
 
   // Keys are unique, so the sorted order (and the cache) is independent of the thread count.

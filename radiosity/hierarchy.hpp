@@ -59,14 +59,12 @@ struct LinkOptions {
   const PairCache* reuse = nullptr;
   /// Fill LinkSet::pairs (for a later build): 16 bytes per linked pair.
   bool keep_pairs = false;
-  /// Fill LinkSet::subdivide: a leaf-to-leaf link whose BF error estimate is above the
-  /// threshold would be split in a deeper hierarchy, so it marks the larger of its two
-  /// elements whose bounding box diagonal is at least min_element_m (m) for subdivision.
-  bool mark_elements = false;
-  double min_element_m = 0.0;
-  /// The threshold of that estimate (its transport times its relative variation), relative
-  /// to b_reference like epsilon.
-  double element_epsilon = 0.01;
+  /// Visibility refinement: a cluster pair whose shadow rays are partly blocked and whose
+  /// error estimate exceeds visibility_epsilon * b_reference is split instead of linked (its
+  /// averaged visibility would light the hidden parts of a node with the visible parts'
+  /// light), up to visibility_rounds times. 0: off.
+  double visibility_epsilon = 0.0;
+  int visibility_rounds = 3;
 };
 
 /// All links, grouped by receiver node: links of node r are [offsets[r], offsets[r+1]).
@@ -82,11 +80,11 @@ struct LinkSet {
   long long leaf_links = 0;
   /// Node pairs linked by this build that took their value from LinkOptions::reuse.
   long long reused_pairs = 0;
+  /// Cluster pairs split for their partial visibility (LinkOptions::visibility_epsilon).
+  long long visibility_splits = 0;
   /// With LinkOptions::keep_pairs: every linked pair of this build with its value, for a
   /// later build's LinkOptions::reuse.
   PairCache pairs;
-  /// With LinkOptions::mark_elements: per patch, 1 when it should be split.
-  std::vector<unsigned char> subdivide;
   /// Wall time of the ray casting alone and of the whole link construction, s.
   double visibility_seconds = 0.0, total_seconds = 0.0;
   long long size() const { return static_cast<long long>(source.size()); }

@@ -111,6 +111,16 @@ PairAction LinkOracle::classify(int ia, int ib) const {
   return split_larger(a, b);
 }
 
+PairAction LinkOracle::split_action(int ia, int ib) const {
+  return split_larger(m_tree.node(ia), m_tree.node(ib));
+}
+
+double LinkOracle::pair_error(int ia, int ib) const {
+  const ClusterNode& a = m_tree.node(ia);
+  const ClusterNode& b = m_tree.node(ib);
+  return error(a, ia, b, ib, (a.center - b.center).norm());
+}
+
 double LinkOracle::error(const ClusterNode& a, int ia, const ClusterNode& b, int ib,
                          double d) const {
   // Error of a link ~ its transport times the relative variation of the kernel over the two
@@ -120,19 +130,6 @@ double LinkOracle::error(const ClusterNode& a, int ia, const ClusterNode& b, int
   const double err_a = form_factor_bound(a, b) * estimate(ib) * a.max_reflectance * variation;
   const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation;
   return std::max(err_a, err_b);
-}
-
-int LinkOracle::subdivide(int ia, int ib, double min_diagonal_m) const {
-  const ClusterNode& a = m_tree.node(ia);
-  const ClusterNode& b = m_tree.node(ib);
-  const double d = (a.center - b.center).norm();
-  // Every leaf link's transport is above epsilon (or it would have been linked higher up):
-  // what a split can reduce is its variation over the two elements, ~2 (r_a + r_b) / d of it.
-  const double variation = std::min(1.0, 2.0 * (a.radius + b.radius) / d);
-  if (error(a, ia, b, ib, d) * variation <= m_opt.element_epsilon * m_opt.b_reference) return -1;
-  const bool split_a = 2.0 * a.radius >= min_diagonal_m, split_b = 2.0 * b.radius >= min_diagonal_m;
-  if (split_a && (!split_b || a.radius >= b.radius)) return ia;
-  return split_b ? ib : -1;
 }
 
 }  // namespace relrad

@@ -29,10 +29,9 @@ class LinkOracle {
  public:
   LinkOracle(const ClusterTree& tree, const LinkOptions& options);
   PairAction classify(int a, int b) const;
-  /// For a linked pair of leaves: the node whose element should be split because the link's
-  /// error estimate is above the threshold (the larger one of at least min_diagonal_m bounding
-  /// box diagonal), or -1.
-  int subdivide(int a, int b, double min_diagonal_m) const;
+  /// The error estimate of linking a and b (W m^-2, both ways), and how to split the pair.
+  double pair_error(int a, int b) const;
+  PairAction split_action(int a, int b) const;
   /// Upper bound of the form factor from receiver x to source y, area-averaged over x.
   static double form_factor_bound(const ClusterNode& x, const ClusterNode& y);
 

@@ -22,8 +22,11 @@ __attribute__((target_clones("avx2", "default"))) void axpy(float* __restrict y,
 
 }  // namespace
 
-LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links, int bins)
-    : m_tree(tree), m_links(links), m_bins(bins) {
+LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
+                             std::span<const float> width_nm, bool gradient_push)
+    : m_tree(tree), m_links(links), m_bins(static_cast<int>(width_nm.size())),
+      m_width(width_nm.begin(), width_nm.end()), m_gradient_push(gradient_push) {
+  const int bins = m_bins;
   const int nodes = tree.node_count();
   m_vec.assign(nodes, -1);
   int count = 0;
@@ -33,6 +36,30 @@ LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links, int 
   m_node_h.resize(nodes, bins);
   m_w.assign(static_cast<std::size_t>(3) * count * bins, 0.0f);
   m_i.assign(m_w.size(), 0.0f);
+  if (m_gradient_push) {
+    m_node_bsum.assign(nodes, 0.0);
+    m_own_sum.assign(nodes, 0.0);
+    m_own_gradient.assign(nodes, Eigen::Vector3d::Zero());
+  }
+}
+
+// Gradient (1/m) in the receiver's plane of ln K, K(x) = cos(x) cos(y) / r^2 from x to the
+// source centroid y: the relative rate at which one link's irradiance changes across the
+// receiver. cos(y) counts only for a flat source (a non-flat one radiates through its vector
+// area, about isotropically). At most 1 / radius, so the linear push stays within [0, 2] x.
+Eigen::Vector3d LinkTransport::kernel_gradient(int receiver, int source) const {
+  const ClusterNode& a = m_tree.node(receiver);
+  const ClusterNode& b = m_tree.node(source);
+  const Eigen::Vector3d w = b.centroid - a.centroid;
+  const double r2 = w.squaredNorm();
+  if (!(r2 > 0.0) || a.axis.dot(w) <= 0.0) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d g = 4.0 * w / r2;  // the r^-4 of cos cos / r^2 with unnormalised cosines
+  const double cb = -b.axis.dot(w);
+  if (b.flat && cb > 0.0) g += b.axis / cb;
+  g -= a.axis * a.axis.dot(g);  // the cos(x) term is normal to the plane: it drops out here
+  const double limit = 1.0 / std::max(a.radius, 1e-300);
+  const double norm = g.norm();
+  return norm > limit ? Eigen::Vector3d(g * (limit / norm)) : g;
 }
 
 void LinkTransport::apply(const RowMatrix& b, RowMatrix& h) {
@@ -47,11 +74,17 @@ void LinkTransport::pull(const RowMatrix& b) {
     const ClusterNode& node = m_tree.node(n);
     if (node.leaf()) {
       m_node_b.row(n) = b.row(node.patch);
+      if (m_gradient_push) {
+        double sum = 0.0;
+        for (int k = 0; k < m_bins; ++k) sum += static_cast<double>(m_width[k]) * b(node.patch, k);
+        m_node_bsum[n] = sum;
+      }
       continue;
     }
     const int c0 = node.child[0], c1 = node.child[1];
     const float w0 = static_cast<float>(m_tree.node(c0).area / node.area);
     m_node_b.row(n) = w0 * m_node_b.row(c0) + (1.0f - w0) * m_node_b.row(c1);
+    if (m_gradient_push) m_node_bsum[n] = w0 * m_node_bsum[c0] + (1.0 - w0) * m_node_bsum[c1];
     if (m_vec[n] < 0) continue;
     for (int c = 0; c < 3; ++c) {
       float* w = vec(m_w, n, c);
@@ -85,6 +118,20 @@ void LinkTransport::gather() {
           in[c] = vec(m_i, n, c);
           std::fill(in[c], in[c] + m_bins, 0.0f);
         }
+      // The linear push needs, per flat inner receiver, its links' bin-summed irradiance and
+      // its gradient: O(1) per link from the sources' bin sums.
+      const bool gradient = m_gradient_push && m_vec[n] < 0 && !recv.leaf();
+      if (gradient) {
+        double sum = 0.0;
+        Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+        for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
+          const double v = m_links.factor[l] * m_node_bsum[m_links.source[l]];
+          sum += v;
+          grad += v * kernel_gradient(n, m_links.source[l]);
+        }
+        m_own_sum[n] = sum;
+        m_own_gradient[n] = grad;
+      }
       for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
         const int s = m_links.source[l];
         const float f = m_links.factor[l];
@@ -121,17 +168,45 @@ void LinkTransport::gather() {
 }
 
 void LinkTransport::push(RowMatrix& h) {
+  // Per node, the gradient (W m^-3) of the bin-summed irradiance its parent pushed down.
+  std::vector<Eigen::Vector3d> inherited;
+  if (m_gradient_push) inherited.assign(m_tree.node_count(), Eigen::Vector3d::Zero());
   for (int n = 0; n < m_tree.node_count(); ++n) {
     const ClusterNode& node = m_tree.node(n);
     if (node.leaf()) {
       h.row(node.patch) = m_node_h.row(n);
       continue;
     }
-    for (int child : node.child) {
+    const float* hp = &m_node_h(n, 0);
+    // Linear push of a flat node: child c gets the node's irradiance times
+    // 1 + G . (centroid_c - centroid_n) / T (T its bin sum, G the gradient of its links and of
+    // what it inherited); the area-weighted centroids make the children's power sum to the
+    // node's.
+    Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+    double total = 0.0;
+    if (m_gradient_push && m_vec[n] < 0) {
+      for (int k = 0; k < m_bins; ++k) total += static_cast<double>(m_width[k]) * hp[k];
+      gradient = m_own_gradient[n] + inherited[n];
+    }
+    // Clamped at 0 where the linear field would turn negative, then rescaled so that the
+    // children's power is the node's exactly.
+    double factor[2] = {1.0, 1.0};
+    if (total > 0.0) {
+      double power = 0.0;
+      for (int c = 0; c < 2; ++c) {
+        const ClusterNode& cn = m_tree.node(node.child[c]);
+        factor[c] = std::max(0.0, 1.0 + gradient.dot(cn.centroid - node.centroid) / total);
+        power += cn.area * factor[c];
+        inherited[node.child[c]] = gradient;
+      }
+      for (double& f : factor) f *= power > 0.0 ? node.area / power : 1.0;
+    }
+    for (int c = 0; c < 2; ++c) {
+      const int child = node.child[c];
       const ClusterNode& cn = m_tree.node(child);
       float* hc = &m_node_h(child, 0);
-      const float* hp = &m_node_h(n, 0);
-      for (int k = 0; k < m_bins; ++k) hc[k] += hp[k];
+      const float scale = static_cast<float>(factor[c]);
+      for (int k = 0; k < m_bins; ++k) hc[k] += scale * hp[k];
       if (m_vec[n] < 0) continue;
       for (int c = 0; c < 3; ++c) {
         const float* ip = vec(m_i, n, c);

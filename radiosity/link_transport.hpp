@@ -2,6 +2,7 @@
 // irradiance over the links, push it down to the patches.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -15,13 +16,19 @@ struct LinkSet;
 /// area-averaged radiosity and uniform irradiance. Non-flat nodes carry vectors: the source
 /// side W = sum_k B_k A_k n_k radiates W . u / (V . u) toward direction u (V the vector area),
 /// the receiver side an irradiance vector I so that patch k receives n_k . I: the push follows
-/// each link's direction and conserves the power the link delivers.
+/// each link's direction and conserves the power the link delivers. With gradient_push, a flat
+/// node's irradiance reaches its children not uniformly but along the gradient of its links'
+/// point-to-point kernels (cos cos / r^2 from the node's centroid to each source's), so a
+/// cluster link lights the near side of a large receiver more than the far side; centroids are
+/// area-weighted, so the power pushed down is unchanged.
 class LinkTransport {
  public:
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-  /// tree and links must outlive this object.
-  LinkTransport(const ClusterTree& tree, const LinkSet& links, int bins);
+  /// tree and links must outlive this object. width_nm: the bin widths, for the bin-summed
+  /// irradiance whose gradient a linear push follows (gradient_push).
+  LinkTransport(const ClusterTree& tree, const LinkSet& links, std::span<const float> width_nm,
+                bool gradient_push);
 
   /// b: patches x bins radiosity (W m^-2 nm^-1); h: patches x bins irradiance out (same unit).
   /// Deterministic for any thread count.
@@ -31,6 +38,7 @@ class LinkTransport {
   void pull(const RowMatrix& b);
   void gather();
   void push(RowMatrix& h);
+  Eigen::Vector3d kernel_gradient(int receiver, int source) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
   float* vec(std::vector<float>& v, int n, int c) { return &v[(3 * m_vec[n] + c) * m_bins]; }
 
@@ -40,6 +48,12 @@ class LinkTransport {
   std::vector<int> m_vec;        // per node: index into the vector blocks, -1 when flat
   RowMatrix m_node_b, m_node_h;  // nodes x bins: area-averaged radiosity, uniform irradiance
   std::vector<float> m_w, m_i;   // 3 x bins per non-flat node: W (W nm^-1), I (W m^-2 nm^-1)
+  // Linear push (flat nodes): per node the bin-summed radiosity (pull), and the bin-summed
+  // irradiance of its own links and its gradient in the node's plane (gather), W m^-2, W m^-3.
+  std::vector<float> m_width;
+  bool m_gradient_push;
+  std::vector<double> m_node_bsum, m_own_sum;
+  std::vector<Eigen::Vector3d> m_own_gradient;
 };
 
 }  // namespace relrad

@@ -20,6 +20,7 @@
 #include "mesh/ray_engine.hpp"
 #include "mesh/refine.hpp"
 #include "radiosity/cluster_tree.hpp"
+#include "radiosity/element_marks.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
 #include "radiosity/link_transport.hpp"
@@ -109,13 +110,14 @@ struct Exits {
 /// (16 rays on the Cornell lamp's 70 patches gave 0.203 instead of 0.187: a 2 % energy error).
 /// power: A_i B_i per patch, W.
 Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                     std::span<const double> power, std::uint64_t seed) {
+                     std::span<const double> power, std::uint64_t seed, int max_rays = 4096) {
   const double total = std::max(std::accumulate(power.begin(), power.end(), 0.0), 1e-300);
   const double budget = static_cast<double>(std::max(rays, 1)) * mesh.face_count();
   Exits out{std::vector<double>(mesh.face_count(), 0.0),
             std::vector<double>(mesh.face_count(), 0.0)};
   tbb::parallel_for(0, mesh.face_count(), [&](int i) {
-    const double want = std::clamp(budget * power[i] / total, static_cast<double>(rays), 4096.0);
+    const double want = std::clamp(budget * power[i] / total, static_cast<double>(rays),
+                                   static_cast<double>(std::max(rays, max_rays)));
     const int side = std::max(1, static_cast<int>(std::lround(std::sqrt(want))));
     const Eigen::Vector3d n = mesh.normal(i);
     const Eigen::Vector3d t = n.unitOrthogonal(), b = n.cross(t);
@@ -144,6 +146,21 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
     out.escape[i] = static_cast<double>(escaped) / batch.size();
     out.back[i] = static_cast<double>(back) / batch.size();
   });
+  return out;
+}
+
+/// Per element, 1 when every one of `rays` stratified cosine rays from it ends on the back of a
+/// one-sided surface (the ceiling above a lamp hung just below it, a floor under a cupboard):
+/// it can receive no light, since every direction it receives from shows a black back. Such
+/// elements are left out of the cluster tree, so that no cluster link averages visibility over
+/// them and their visible neighbours (which lit the ceiling above the Cornell lamp at 21% of the
+/// ceiling's mean and sent 0.5% of the emitted power into the lamp's back).
+std::vector<unsigned char> hidden_elements(const PatchMesh& mesh, const RayEngine& engine,
+                                           int rays, std::uint64_t seed) {
+  const std::vector<double> uniform(mesh.face_count(), 1.0);
+  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x41d3ULL, rays);
+  std::vector<unsigned char> out(mesh.face_count());
+  for (int i = 0; i < mesh.face_count(); ++i) out[i] = exits.back[i] >= 1.0;
   return out;
 }
 
@@ -238,30 +255,36 @@ void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& trans
 }
 
 
+/// The scene's mean radiosity estimate, W m^-2 summed over bins: emitted power over area, times
+/// the interreflection gain 1 / (1 - mean reflectance). The scale of every error threshold.
+double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
+  return binned.emitted_w / scene.mesh.total_area() / (1.0 - mean_reflectance(scene, binned));
+}
+
 /// One round of the solve on the current mesh: cluster tree, link passes, iterations from b.
 /// Round 0 runs options.refine_passes passes (the first from emission estimates); later rounds
-/// one BF pass from the previous round's radiosities. With marks, the last pass's oracle marks
-/// the elements to subdivide; with exits, the exit fractions are measured on this mesh.
+/// one BF pass from the previous round's radiosities. With exits, the exit fractions are
+/// measured on this mesh.
 void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOptions& options,
-                 int round, RowMatrix& b, RowMatrix& h, SolverReport& report,
-                 std::vector<unsigned char>* marks, Exits* exits,
+                 int round, RowMatrix& b, RowMatrix& h, SolverReport& report, Exits* exits,
                  const std::function<void(const char*, double)>& progress) {
   const PatchMesh& mesh = scene.mesh;
-  const int n = mesh.face_count(), bins = scene.grid.bins();
+  const int n = mesh.face_count();
   const auto t_setup = Clock::now();
   const RayEngine engine(mesh);
   const std::vector<double> rho_max = max_reflectance(scene, binned);
-  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max);
+  const std::vector<unsigned char> hidden =
+      options.hidden_rays > 0 ? hidden_elements(mesh, engine, options.hidden_rays, options.seed)
+                              : std::vector<unsigned char>{};
+  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max, hidden);
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
-  const double rho = mean_reflectance(scene, binned);
   LinkOptions lo;
-  lo.b_reference = binned.emitted_w / mesh.total_area() / (1.0 - rho);
-  lo.b_ambient = lo.b_reference * rho;
+  lo.b_reference = reference_radiosity(scene, binned);
+  lo.b_ambient = lo.b_reference * mean_reflectance(scene, binned);
   lo.shadow_rays = options.shadow_rays;
   lo.variation_weighted = options.variation_weighted;
   lo.seed = options.seed;
-  lo.min_element_m = options.min_element_m;
-  lo.element_epsilon = options.element_epsilon;
+  lo.visibility_epsilon = options.visibility_epsilon;
   // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
   // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
   const int passes = round == 0 ? options.refine_passes : 1;
@@ -281,17 +304,17 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     lo.epsilon = last ? options.refine_epsilon : options.refine_epsilon * options.first_pass_factor;
     lo.reuse = pass > 0 ? &earlier : nullptr;
     lo.keep_pairs = !last;
-    lo.mark_elements = last && marks != nullptr;
     LinkSet links = build_links(mesh, tree, engine, lo,
                                 [&](double f) { progress("form factors", f); });
     earlier = std::move(links.pairs);
-    if (lo.mark_elements) *marks = std::move(links.subdivide);
     report.links = links.size();
     report.rays += links.rays;
     report.visibility_seconds += links.visibility_seconds;
     report.form_factor_seconds += seconds_since(t_ff);
     const auto t_solve = Clock::now();
-    LinkTransport transport(tree, links, bins);
+    LinkTransport transport(tree, links,
+                            std::span<const float>(binned.width.data(), binned.width.size()),
+                            options.gradient_push);
     // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
     // far below the refinement threshold's resolution, and the last pass starts from them.
     SolverOptions pass_options = options;
@@ -347,11 +370,16 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
     for (int round = 0;; ++round) {
       const bool more = round < options.refine_rounds &&
                         scene.mesh.face_count() < options.max_elements;
-      std::vector<unsigned char> marks;
       // Exits are measured every round (cosine rays per element, cheap next to the links): a
       // round that marks nothing is the last.
-      solve_round(scene, binned, options, round, b, h, report, more ? &marks : nullptr, &exits,
-                  progress);
+      solve_round(scene, binned, options, round, b, h, report, &exits, progress);
+      if (!more) break;
+      std::vector<double> radiosity(scene.mesh.face_count());
+      for (int i = 0; i < scene.mesh.face_count(); ++i)
+        radiosity[i] = b.row(i).cast<double>().dot(binned.width.cast<double>());
+      const std::vector<unsigned char> marks = mark_radiosity_jumps(
+          scene.mesh, radiosity, options.element_epsilon * reference_radiosity(scene, binned),
+          options.min_element_m);
       if (std::count(marks.begin(), marks.end(), 1) == 0) break;
       RefinedMesh refined = refine_marked(scene.mesh, marks);
       b = take_rows(b, refined.parent);

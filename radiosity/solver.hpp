@@ -37,14 +37,30 @@ struct SolverOptions {
   /// interior by 0.3% of the 1.7% it lacks, for 20% more solve time (no ray reuse between
   /// passes), about what a 20% smaller epsilon buys.
   bool radiosity_weighted = false;
+  /// Push a cluster's irradiance to its parts along the gradient of its links' kernels
+  /// (LinkTransport), not uniformly. Off by default: on the Cornell box it lowers the error
+  /// against the path tracer by about 1% of itself (0.0735 to 0.0726 at 3k patches), and the
+  /// closed box of Energy.ClosedBoxConservesAtEveryRefinementThreshold then misses its energy
+  /// balance by 0.62% at a coarse threshold, which is not understood yet.
+  bool gradient_push = false;
+  /// Visibility refinement threshold (LinkOptions::visibility_epsilon; 0 = off), relative to
+  /// the mean radiosity like refine_epsilon.
+  double visibility_epsilon = 0.0;
+  /// Cosine rays per element to find elements that see only back sides (they receive nothing
+  /// and are left out of the links); 0: none. Off by default: with 16 rays, elements that see
+  /// 1-2% of the room past a lamp's edge count as hidden and the light they would have got is
+  /// lost (0.6-0.9% of the power in Energy.ClosedBoxConservesAtEveryRefinementThreshold at
+  /// epsilon 0.05-0.2), although on the Cornell box at 10k patches it lowers the error against
+  /// the path tracer from 0.052 to 0.048.
+  int hidden_rays = 0;
   /// Element subdivision: up to refine_rounds times, after a round's solve, every element
-  /// that a leaf-to-leaf link's BF error estimate (the oracle's, at refine_epsilon) finds too
-  /// coarse is split in four (mesh/refine.hpp), and the solve runs again from the previous
-  /// round's radiosity. 0 keeps the meshing's patches as the elements.
+  /// whose radiosity jumps to a neighbour's by more than element_epsilon (radiosity/
+  /// element_marks.hpp) is split in four (mesh/refine.hpp), and the solve runs again from the
+  /// previous round's radiosity. 0 keeps the meshing's patches as the elements.
   int refine_rounds = 0;
-  /// Threshold of a leaf link's variation estimate (transport x 2 (r_a + r_b) / d, relative to
-  /// the mean radiosity like refine_epsilon) above which its larger element is split.
-  double element_epsilon = 0.02;
+  /// The jump that splits an element, relative to the scene's mean radiosity (the scale of
+  /// refine_epsilon too). Below 0 every element is split each round (uniform subdivision).
+  double element_epsilon = 0.1;
   /// Elements whose bounding box diagonal is below this (m) are not split.
   double min_element_m = 0.005;
   /// No further round once the mesh has this many elements.

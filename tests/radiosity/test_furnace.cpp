@@ -31,7 +31,7 @@ TEST(Furnace, UniformEmissionAndReflectance) {
 }
 
 TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
-  // Two subdivision rounds with a threshold low enough to split every element: the refined
+  // Two rounds of uniform subdivision (the element criterion switched off): the refined
   // mesh is the same closed polyhedron, so each input patch must still receive and reflect its
   // exact share, B = E / (1 - rho) as an area mean over its elements, to the unrefined
   // sphere's O(edge^2) (kTolerance). Single elements are not held to it: splitting a flat
@@ -44,7 +44,7 @@ TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
   const int base = scene.mesh.face_count();
   SolverOptions options;
   options.refine_rounds = 2;
-  options.element_epsilon = 1e-4;
+  options.element_epsilon = -1.0;  // uniform subdivision: a furnace has no jumps to find
   options.min_element_m = 0.0;
   const Solution sol = solve_radiosity(std::move(scene), options);
   const PatchMesh& m = sol.scene.mesh;

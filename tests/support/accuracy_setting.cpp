@@ -97,6 +97,12 @@ const std::vector<Key>& keys() {
                  &SolverOptions::min_element_m),
       solver_key("radiosity_weighted", "0/1: radiosity-weighted cluster links",
                  &SolverOptions::radiosity_weighted),
+      solver_key("gradient_push", "0/1: push cluster irradiance along its kernel gradient",
+                 &SolverOptions::gradient_push),
+      solver_key("visibility_epsilon", "split partly visible cluster links above this (0 off)",
+                 &SolverOptions::visibility_epsilon),
+      solver_key("hidden_rays", "rays per element to find elements seeing only back sides",
+                 &SolverOptions::hidden_rays),
   };
   return table;
 }

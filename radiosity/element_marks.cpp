@@ -1,0 +1,36 @@
+#include "radiosity/element_marks.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mesh/patch_mesh.hpp"
+#include "mesh/refine.hpp"
+
+namespace relrad {
+
+namespace {
+
+// Bounding-box diagonal of a face, m.
+double diagonal(const PatchMesh& mesh, int f) {
+  const auto t = mesh.triangle(f);
+  const Eigen::Vector3d a = mesh.point(t[0]), b = mesh.point(t[1]), c = mesh.point(t[2]);
+  return (a.cwiseMax(b).cwiseMax(c) - a.cwiseMin(b).cwiseMin(c)).norm();
+}
+
+}  // namespace
+
+std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
+                                                std::span<const double> radiosity,
+                                                double threshold, double min_diagonal_m) {
+  const std::vector<std::array<int, 3>> neighbours = edge_neighbours(mesh);
+  std::vector<unsigned char> marks(mesh.face_count(), 0);
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    double jump = 0.0;
+    for (int g : neighbours[f])
+      if (g >= 0) jump = std::max(jump, std::abs(radiosity[f] - radiosity[g]));
+    marks[f] = jump > threshold && diagonal(mesh, f) >= min_diagonal_m;
+  }
+  return marks;
+}
+
+}  // namespace relrad
