@@ -1,4 +1,6 @@
 // relrad solve SCENE.json -o SOLUTION.vtp: the offline lighting precompute.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -38,8 +40,11 @@ SolverReport stored_report(SolverReport report, bool record_run) {
 
 void print_report(const Solution& solution, const std::filesystem::path& output) {
   const SolverReport& r = solution.report;
-  std::cout << "solved " << solution.scene.mesh.face_count() << " patches x "
-            << solution.scene.grid.bins() << " bins (" << r.method << ")\n"
+  std::cout << "solved " << solution.scene.mesh.face_count() << " elements x "
+            << solution.scene.grid.bins() << " bins (" << r.method << ")\n";
+  if (r.refine_rounds > 0)
+    std::cout << "  " << r.refine_rounds << " subdivision rounds\n";
+  std::cout
             << "  stop: " << r.stop_reason << " after " << r.iterations << " iterations, residual "
             << r.residual << " (tolerance " << r.tolerance << ")\n"
             << "  links " << r.links << ", rays " << r.rays << ", threads " << r.threads
@@ -59,9 +64,14 @@ int run_solve(const SolveArgs& args) {
   Diagnostics diagnostics;
   Scene scene = load_scene(args.scene, diagnostics);
   if (!args.quiet) diagnostics.print(std::cerr);
+  // Subdivision grows the mesh up to 4x a round, and never past --max-elements.
+  const double growth =
+      std::min(std::pow(4.0, args.solver.refine_rounds),
+               std::max(1.0, static_cast<double>(args.solver.max_elements) /
+                                 std::max(1, scene.mesh.face_count())));
   check_memory("solving " + args.scene.string(),
-               solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
-                            args.solver.refine_epsilon));
+               solve_memory(growth * scene.mesh.face_count(), growth * scene.mesh.vertex_count(),
+                            scene.grid.bins(), args.solver.refine_epsilon));
 
   ProgressBar progress(args.quiet);
   SolverOptions options = args.solver;
@@ -93,6 +103,30 @@ CommandAction add_solve_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-iterations", args->solver.max_iterations, "Iteration cap")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--link-threshold", args->solver.refine_epsilon,
+                 "Link refinement threshold, relative to the scene's mean radiosity: smaller is "
+                 "more accurate and makes more links")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  app.add_option("--refine-rounds", args->solver.refine_rounds,
+                 "Element subdivision rounds: after each, elements whose radiosity jumps to a "
+                 "neighbour's by more than --refine-jump are split in four (0 = the meshing's "
+                 "patches are the elements)")
+      ->check(CLI::Range(0, 8))
+      ->capture_default_str();
+  app.add_option("--refine-jump", args->solver.element_epsilon,
+                 "Radiosity jump between neighbouring elements that splits them, relative to the "
+                 "scene's mean radiosity")
+      ->check(CLI::Range(1e-4, 10.0))
+      ->capture_default_str();
+  app.add_option("--min-element", args->solver.min_element_m,
+                 "Elements whose bounding-box diagonal is below this (m) are not split")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--max-elements", args->solver.max_elements,
+                 "No subdivision round that would make more elements than this")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
   app.add_flag("-q,--quiet", args->quiet, "No progress bar and no report");
   app.add_flag("--record-run", args->record_run,
                "Also store threads, timings and peak memory in the file (it is then no longer "

@@ -46,6 +46,9 @@ constexpr SolutionArrayUnit units_table[] = {
      "is luminance in cd m^-2)"},
     {"material", "cell", "index into the materials field"},
     {"surface", "cell", "index into the surface_names field"},
+    {"patch", "cell",
+     "index of the input patch (the meshing's face) the element lies in: elements subdivided "
+     "by the solver share their patch's index"},
     {"area", "cell", "m^2"},
     {"normal", "cell", "1 (unit vector, scene frame)"},
     {"Points", "point", "m (scene frame)"},
@@ -186,6 +189,8 @@ void add_cell_data(vtkPolyData* poly, const Solution& s, const std::vector<std::
 
   auto material = vtkSmartPointer<vtkIntArray>::New();
   auto surface = vtkSmartPointer<vtkIntArray>::New();
+  auto patch = vtkSmartPointer<vtkIntArray>::New();
+  patch->SetName("patch");
   auto area = vtkSmartPointer<vtkDoubleArray>::New();
   auto normal = vtkSmartPointer<vtkDoubleArray>::New();
   material->SetName("material");
@@ -196,11 +201,13 @@ void add_cell_data(vtkPolyData* poly, const Solution& s, const std::vector<std::
   for (int f = 0; f < faces; ++f) {
     material->InsertNextValue(mesh.material(f));
     surface->InsertNextValue(mesh.surface(f));
+    patch->InsertNextValue(mesh.patch(f));
     area->InsertNextValue(mesh.area(f));
     normal->InsertNextTuple(mesh.normal(f).data());
   }
   for (vtkDataArray* a : {static_cast<vtkDataArray*>(material), static_cast<vtkDataArray*>(surface),
-                          static_cast<vtkDataArray*>(area), static_cast<vtkDataArray*>(normal)})
+                          static_cast<vtkDataArray*>(patch), static_cast<vtkDataArray*>(area),
+                          static_cast<vtkDataArray*>(normal)})
     cd->AddArray(a);
 }
 

@@ -78,6 +78,7 @@ class SolutionReader {
   void read_materials(Scene& scene);
   void read_report(SolverReport& report);
   void read_mesh(Scene& scene);
+  void read_patches(PatchMesh& mesh);
 
   fs::path m_file;
   vtkPolyData* m_poly;
@@ -325,6 +326,24 @@ PatchMesh rebuild_mesh(const fs::path& file, const std::vector<double>& xyz,
   return mesh;
 }
 
+/// The cell array `patch` (files before it have none: every element its own patch), each value
+/// a face index.
+void SolutionReader::read_patches(PatchMesh& mesh) {
+  vtkCellData* cd = m_poly->GetCellData();
+  if (!cd->GetAbstractArray("patch")) return;
+  const int faces = mesh.face_count();
+  vtkIntArray* a = array<vtkIntArray>(cd, "cell", "patch", 1, faces);
+  throw_if_errors();
+  std::vector<int> patch(faces);
+  for (int f = 0; f < faces; ++f) {
+    patch[f] = a->GetValue(f);
+    if (patch[f] < 0 || patch[f] >= faces)
+      detail::fail_input(m_file, "cell data/patch: cell " + std::to_string(f) + " names patch " +
+                                     std::to_string(patch[f]) + ", not a cell index");
+  }
+  mesh.set_patches(std::move(patch));
+}
+
 Solution SolutionReader::read() {
   check_version();
   Solution s;
@@ -366,6 +385,7 @@ Solution SolutionReader::read() {
   if (detail::hex(actual) != checksum)
     detail::fail_input(m_file, "corrupted: its contents do not match the checksum stored when it was written");
   s.scene.mesh = rebuild_mesh(m_file, m_xyz, m_face_ids, surface_names);
+  read_patches(s.scene.mesh);
   return s;
 }
 

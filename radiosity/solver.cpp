@@ -380,7 +380,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
           scene.mesh, radiosity, options.element_epsilon * reference_radiosity(scene, binned),
           options.min_element_m);
-      if (std::count(marks.begin(), marks.end(), 1) == 0) break;
+      const auto marked = std::count(marks.begin(), marks.end(), 1);
+      if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) break;
       RefinedMesh refined = refine_marked(scene.mesh, marks);
       b = take_rows(b, refined.parent);
       h = take_rows(h, refined.parent);

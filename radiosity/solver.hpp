@@ -60,11 +60,12 @@ struct SolverOptions {
   int refine_rounds = 0;
   /// The jump that splits an element, relative to the scene's mean radiosity (the scale of
   /// refine_epsilon too). Below 0 every element is split each round (uniform subdivision).
-  double element_epsilon = 0.1;
+  double element_epsilon = 0.05;
   /// Elements whose bounding box diagonal is below this (m) are not split.
   double min_element_m = 0.005;
-  /// No further round once the mesh has this many elements.
-  int max_elements = 2000000;
+  /// No round that could take the mesh past this many elements (each marked element makes at
+  /// most 4, its closure bisections aside).
+  int max_elements = 1000000;
   /// Shadow rays per link; also the number of stratified point pairs per cluster link.
   int shadow_rays = 4;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the

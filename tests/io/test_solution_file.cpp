@@ -21,6 +21,7 @@
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
+#include <vtkIntArray.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkCellArray.h>
@@ -30,9 +31,11 @@
 
 #include "io/atomic_file.hpp"
 #include "io/diagnostics.hpp"
+#include "io/scene_reader.hpp"
 #include "io/solution_file.hpp"
 #include "mesh/primitives.hpp"
 #include "radiosity/cie.hpp"
+#include "radiosity/solver.hpp"
 #include "test_vtk_rewrite.hpp"
 
 namespace relrad {
@@ -244,6 +247,37 @@ std::vector<double> row(const Eigen::MatrixXf& m, int r) {
   std::vector<double> v;
   for (int c = 0; c < m.cols(); ++c) v.push_back(m(r, c));
   return v;
+}
+
+TEST(SolutionFile, SubdividedElementsComeBackWithTheirPatches) {
+  // A solve that splits every element once: the file's cells are the elements, and each keeps
+  // the index of the input patch it lies in (cell array "patch"), through a write and a read.
+  const TestFolder folder("subdivided");
+  Diagnostics diagnostics;
+  Scene scene = load_scene_text(R"({"format_version": 1, "wavelengths": {"bins": 2},
+      "meshing": {"patch_size": 0.5},
+      "materials": {"wall": {"reflectance": 0.5}, "lamp": {"reflectance": 0, "emission": 1}},
+      "shapes": [{"type": "box", "min": [0, 0, 0], "max": [1, 1, 1], "inward": true, "material": "wall"},
+                 {"type": "rectangle", "corner": [0.4, 0.99, 0.4], "u": [0, 0, 0.2], "v": [0.2, 0, 0],
+                  "material": "lamp"}]})",
+                                "box.json", folder.path, diagnostics);
+  const int patches = scene.mesh.face_count();
+  SolverOptions options;
+  options.refine_rounds = 1;
+  options.element_epsilon = -1.0;  // split every element
+  options.min_element_m = 0.0;
+  const Solution s = solve_radiosity(std::move(scene), options);
+  ASSERT_EQ(s.scene.mesh.face_count(), 4 * patches);
+  write_solution(folder.path / "s.vtp", s);
+  const Solution r = read_solution(folder.path / "s.vtp");
+  ASSERT_EQ(r.scene.mesh.face_count(), 4 * patches);
+  std::vector<int> children(patches, 0);
+  for (int f = 0; f < r.scene.mesh.face_count(); ++f) {
+    ASSERT_EQ(r.scene.mesh.patch(f), s.scene.mesh.patch(f)) << "cell " << f;
+    ASSERT_EQ(r.scene.mesh.triangle(f), s.scene.mesh.triangle(f)) << "cell " << f;
+    ++children[r.scene.mesh.patch(f)];
+  }
+  for (int p = 0; p < patches; ++p) EXPECT_EQ(children[p], 4) << "patch " << p;
 }
 
 TEST(SolutionFile, IndependentPythonReaderSeesTheLayout) {
@@ -507,6 +541,17 @@ TEST(SolutionFile, WrongContentsGiveInputErrors) {
     p->GetCellData()->AddArray(a);  // replaces the array of the same name
   });
   expect_input_error(dir / "short_emission.vtp", "cell data/emission: has");
+
+  rewrite_solution(good, dir / "bad_patch.vtp", [](vtkPolyData* p) {
+    vtkIntArray::SafeDownCast(p->GetCellData()->GetAbstractArray("patch"))
+        ->SetValue(3, static_cast<int>(p->GetNumberOfCells()));
+  });
+  expect_input_error(dir / "bad_patch.vtp", "cell data/patch: cell 3 names patch");
+
+  rewrite_solution(good, dir / "no_patch.vtp",
+                   [](vtkPolyData* p) { p->GetCellData()->RemoveArray("patch"); });
+  EXPECT_EQ(read_solution(dir / "no_patch.vtp").scene.mesh.patch(7), 7)
+      << "a file without patches (written before them): every element its own patch";
 
   rewrite_solution(good, dir / "two.vtp", [](vtkPolyData* p) {
     p->GetCellData()->RemoveArray("luminance");
