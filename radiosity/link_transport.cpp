@@ -23,7 +23,8 @@ __attribute__((target_clones("avx2", "default"))) void axpy(float* __restrict y,
 }  // namespace
 
 LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
-                             std::span<const float> width_nm, bool gradient_push)
+                             std::span<const float> width_nm, bool gradient_push,
+                             std::span<const double> open_fraction)
     : m_tree(tree), m_links(links), m_bins(static_cast<int>(width_nm.size())),
       m_width(width_nm.begin(), width_nm.end()), m_gradient_push(gradient_push) {
   const int bins = m_bins;
@@ -36,6 +37,21 @@ LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
   m_node_h.resize(nodes, bins);
   m_w.assign(static_cast<std::size_t>(3) * count * bins, 0.0f);
   m_i.assign(m_w.size(), 0.0f);
+  if (!open_fraction.empty()) {
+    m_open.assign(nodes, 0.0);
+    m_open_vector.assign(nodes, Eigen::Vector3d::Zero());
+    for (int n = nodes - 1; n >= 0; --n) {  // children follow parents
+      const ClusterNode& node = tree.node(n);
+      if (node.leaf()) {
+        m_open[n] = open_fraction[node.patch];
+        m_open_vector[n] = node.area * m_open[n] * node.axis;
+        continue;
+      }
+      const ClusterNode &c0 = tree.node(node.child[0]), &c1 = tree.node(node.child[1]);
+      m_open[n] = (c0.area * m_open[node.child[0]] + c1.area * m_open[node.child[1]]) / node.area;
+      m_open_vector[n] = m_open_vector[node.child[0]] + m_open_vector[node.child[1]];
+    }
+  }
   if (m_gradient_push) {
     m_node_bsum.assign(nodes, 0.0);
     m_own_sum.assign(nodes, 0.0);
@@ -62,6 +78,15 @@ Eigen::Vector3d LinkTransport::kernel_gradient(int receiver, int source) const {
   return norm > limit ? Eigen::Vector3d(g * (limit / norm)) : g;
 }
 
+// Projected area of node n toward u (m^2): open-weighted when open fractions are given, unless
+// the node's open part does not face u at all.
+double LinkTransport::projected(int n, const Eigen::Vector3d& u) const {
+  const double all = m_tree.node(n).vector_area.dot(u);
+  if (m_open.empty()) return all;
+  const double open = m_open_vector[n].dot(u);
+  return open > 1e-9 * std::abs(all) ? open : all;
+}
+
 void LinkTransport::apply(const RowMatrix& b, RowMatrix& h) {
   pull(b);
   gather();
@@ -82,7 +107,13 @@ void LinkTransport::pull(const RowMatrix& b) {
       continue;
     }
     const int c0 = node.child[0], c1 = node.child[1];
-    const float w0 = static_cast<float>(m_tree.node(c0).area / node.area);
+    // Open-weighted (when open fractions are given): a cluster radiates the radiosity of its
+    // open parts, the parts its links' rays mostly leave from; a covered part's radiosity
+    // (none, once the push keeps light off it) would dilute it and lose its neighbours' power.
+    const double a0 = m_tree.node(c0).area * (m_open.empty() ? 1.0 : m_open[c0]);
+    const double a1 = m_tree.node(c1).area * (m_open.empty() ? 1.0 : m_open[c1]);
+    const float w0 = static_cast<float>(a0 + a1 > 0.0 ? a0 / (a0 + a1)
+                                                      : m_tree.node(c0).area / node.area);
     m_node_b.row(n) = w0 * m_node_b.row(c0) + (1.0f - w0) * m_node_b.row(c1);
     if (m_gradient_push) m_node_bsum[n] = w0 * m_node_bsum[c0] + (1.0 - w0) * m_node_bsum[c1];
     if (m_vec[n] < 0) continue;
@@ -95,7 +126,8 @@ void LinkTransport::pull(const RowMatrix& b) {
           const float* wc = vec(m_w, child, c);
           for (int k = 0; k < m_bins; ++k) w[k] += wc[k];
         } else {
-          const float s = static_cast<float>(cn.area * cn.axis[c]);
+          const float s = static_cast<float>(cn.area * cn.axis[c] *
+                                             (m_open.empty() ? 1.0 : m_open[child]));
           const float* bc = &m_node_b(child, 0);
           for (int k = 0; k < m_bins; ++k) w[k] += s * bc[k];
         }
@@ -145,7 +177,7 @@ void LinkTransport::gather() {
           for (int k = 0; k < m_bins; ++k) value[k] = f * bs[k];
         } else {
           // Radiosity of the source weighted by its patches' projected areas toward u.
-          const double proj = m_tree.node(s).vector_area.dot(u);
+          const double proj = projected(s, u);
           const float sx = static_cast<float>(f * u.x() / proj),
                       sy = static_cast<float>(f * u.y() / proj),
                       sz = static_cast<float>(f * u.z() / proj);
@@ -156,7 +188,7 @@ void LinkTransport::gather() {
           for (int k = 0; k < m_bins; ++k) hn[k] += value[k];
         } else {
           // Patch k of the receiver gets n_k . I: power A_n * value, shared by projected area.
-          const double scale = recv.area / recv.vector_area.dot(-u);
+          const double scale = recv.area / projected(n, -u);
           for (int c = 0; c < 3; ++c) {
             const float s = static_cast<float>(-u[c] * scale);
             for (int k = 0; k < m_bins; ++k) in[c][k] += s * value[k];
@@ -191,15 +223,18 @@ void LinkTransport::push(RowMatrix& h) {
     // Clamped at 0 where the linear field would turn negative, then rescaled so that the
     // children's power is the node's exactly.
     double factor[2] = {1.0, 1.0};
-    if (total > 0.0) {
+    if (total > 0.0 || !m_open.empty()) {
       double power = 0.0;
       for (int c = 0; c < 2; ++c) {
         const ClusterNode& cn = m_tree.node(node.child[c]);
-        factor[c] = std::max(0.0, 1.0 + gradient.dot(cn.centroid - node.centroid) / total);
+        if (total > 0.0) {
+          factor[c] = std::max(0.0, 1.0 + gradient.dot(cn.centroid - node.centroid) / total);
+          inherited[node.child[c]] = gradient;
+        }
+        if (!m_open.empty()) factor[c] *= m_open[node.child[c]];
         power += cn.area * factor[c];
-        inherited[node.child[c]] = gradient;
       }
-      for (double& f : factor) f *= power > 0.0 ? node.area / power : 1.0;
+      for (double& f : factor) f = power > 0.0 ? f * node.area / power : 1.0;
     }
     for (int c = 0; c < 2; ++c) {
       const int child = node.child[c];
@@ -214,7 +249,8 @@ void LinkTransport::push(RowMatrix& h) {
           float* ic = vec(m_i, child, c);
           for (int k = 0; k < m_bins; ++k) ic[k] += ip[k];
         } else {
-          const float s = static_cast<float>(cn.axis[c]);
+          const float s =
+              static_cast<float>(cn.axis[c] * (m_open.empty() ? 1.0 : m_open[child]));
           for (int k = 0; k < m_bins; ++k) hc[k] += s * ip[k];
         }
       }

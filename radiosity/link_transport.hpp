@@ -27,8 +27,12 @@ class LinkTransport {
 
   /// tree and links must outlive this object. width_nm: the bin widths, for the bin-summed
   /// irradiance whose gradient a linear push follows (gradient_push).
+  /// open_fraction (per patch, or empty): the part of its hemisphere that does not see the
+  /// back of a one-sided surface; a node's irradiance then reaches its parts in proportion to
+  /// it (area-weighted, power kept), so that a patch covered by a lamp's or a box's back gets
+  /// none of its cluster's light while its open neighbours get it.
   LinkTransport(const ClusterTree& tree, const LinkSet& links, std::span<const float> width_nm,
-                bool gradient_push);
+                bool gradient_push, std::span<const double> open_fraction = {});
 
   /// b: patches x bins radiosity (W m^-2 nm^-1); h: patches x bins irradiance out (same unit).
   /// Deterministic for any thread count.
@@ -39,6 +43,7 @@ class LinkTransport {
   void gather();
   void push(RowMatrix& h);
   Eigen::Vector3d kernel_gradient(int receiver, int source) const;
+  double projected(int n, const Eigen::Vector3d& u) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
   float* vec(std::vector<float>& v, int n, int c) { return &v[(3 * m_vec[n] + c) * m_bins]; }
 
@@ -54,6 +59,8 @@ class LinkTransport {
   bool m_gradient_push;
   std::vector<double> m_node_bsum, m_own_sum;
   std::vector<Eigen::Vector3d> m_own_gradient;
+  std::vector<double> m_open;  // per node: area mean of the patches' open fractions
+  std::vector<Eigen::Vector3d> m_open_vector;  // per node: sum of A_k open_k n_k, m^2
 };
 
 }  // namespace relrad

@@ -164,6 +164,17 @@ std::vector<unsigned char> hidden_elements(const PatchMesh& mesh, const RayEngin
   return out;
 }
 
+/// Per element, the part of its cosine-weighted hemisphere that does not end on the back of a
+/// one-sided surface, from `rays` stratified rays (LinkTransport's open_fraction).
+std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
+                                   std::uint64_t seed) {
+  const std::vector<double> uniform(mesh.face_count(), 1.0);
+  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x09e4ULL, rays);
+  std::vector<double> out(mesh.face_count());
+  for (int i = 0; i < mesh.face_count(); ++i) out[i] = 1.0 - exits.back[i];
+  return out;
+}
+
 /// Per patch: largest reflectance over the bins (the oracle's receiver factor).
 std::vector<double> max_reflectance(const Scene& scene, const BinnedScene& s) {
   std::vector<double> out(scene.mesh.face_count());
@@ -276,6 +287,10 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   const std::vector<unsigned char> hidden =
       options.hidden_rays > 0 ? hidden_elements(mesh, engine, options.hidden_rays, options.seed)
                               : std::vector<unsigned char>{};
+  const std::vector<double> open = options.open_push_rays > 0
+                                       ? open_fractions(mesh, engine, options.open_push_rays,
+                                                        options.seed)
+                                       : std::vector<double>{};
   const ClusterTree tree(mesh, binned.emission_w_m2, rho_max, hidden);
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
@@ -314,7 +329,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     const auto t_solve = Clock::now();
     LinkTransport transport(tree, links,
                             std::span<const float>(binned.width.data(), binned.width.size()),
-                            options.gradient_push);
+                            options.gradient_push, open);
     // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
     // far below the refinement threshold's resolution, and the last pass starts from them.
     SolverOptions pass_options = options;

@@ -53,6 +53,10 @@ struct SolverOptions {
   /// epsilon 0.05-0.2), although on the Cornell box at 10k patches it lowers the error against
   /// the path tracer from 0.052 to 0.048.
   int hidden_rays = 0;
+  /// Rays per element for its open fraction (LinkTransport): cluster irradiance reaches the
+  /// parts of a cluster in proportion to the part of their hemisphere that is not covered by a
+  /// back side. 0: uniformly.
+  int open_push_rays = 16;
   /// Element subdivision: up to refine_rounds times, after a round's solve, every element
   /// whose radiosity jumps to a neighbour's by more than element_epsilon (radiosity/
   /// element_marks.hpp) is split in four (mesh/refine.hpp), and the solve runs again from the

@@ -18,11 +18,11 @@ namespace fs = std::filesystem;
 
 const fs::path scene_file = fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/cornell_rgb.json";
 
-Solution solve_cornell(int patch_count) {
+Solution solve_cornell(int patch_count, const SolverOptions& options = {}) {
   Diagnostics diagnostics;
   MeshingOptions meshing;
   meshing.patch_count = patch_count;
-  return solve_radiosity(load_scene(scene_file, diagnostics, meshing), SolverOptions{});
+  return solve_radiosity(load_scene(scene_file, diagnostics, meshing), options);
 }
 
 // Points sampled from a solution's own values, written and read back, give that solution zero
@@ -78,15 +78,19 @@ fs::path reference_file() {
   return fs::path(RELRAD_SOURCE_DIR) / "tests/scenes/reference/cornell_rgb.csv";
 }
 
-// Bound on the relative L2 error of the element values at patch_count 1000, default solver
-// (seed 1), against the committed path-traced reference (tests/scenes/reference/cornell_rgb.csv,
-// noise_rel_l2 0.0014). Measured: seed 1 gives 0.1073, seeds 1-8 give 0.1068-0.1083
-// (bench_accuracy tests/scenes/reference/cornell_rgb.csv tests/scenes/cornell_rgb.json
-// patch_count=1000,seed=N ...). Margin 0.0045: 3x that seed range (a change that only
+// Bounds on the relative L2 error against the committed path-traced reference
+// (tests/scenes/reference/cornell_rgb.csv, noise_rel_l2 0.0014), default solver, seed 1,
+// measured with bench_accuracy tests/scenes/reference/cornell_rgb.csv tests/scenes/cornell_rgb.json
+// SETTING,seed=N for N = 1-8. Margin: 3x the range over those seeds (a change that only
 // reshuffles the random streams moves the error like a new seed does); the reference's noise
-// enters as sqrt(e^2 + noise^2) - e = 1e-5 at e ~ 0.1. A solver change that lowers the error
-// should lower this bound with it.
-constexpr double element_error_bound = 0.112;
+// enters as sqrt(e^2 + noise^2) - e, about 2e-5 at e ~ 0.05. A solver change that lowers an
+// error should lower its bound with it.
+// patch_count=1000: seed 1 0.1069, seeds 0.1065-0.1080.
+constexpr double element_error_bound = 0.111;
+// patch_count=1000,refine_rounds=2 (about 5,000 elements): element values seed 1 0.0485,
+// seeds 0.0483-0.0497; what view shows seed 1 0.0517, seeds 0.0514-0.0525.
+constexpr double refined_element_error_bound = 0.053;
+constexpr double refined_view_error_bound = 0.055;
 
 TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   const fs::path file = reference_file();
@@ -108,6 +112,22 @@ TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   // is up to 0.1 mm off a fine one), but more than 5% would mean a different geometry.
   EXPECT_LT(values.nearest_face, static_cast<int>(reference.points.size() / 20));
   EXPECT_LE(e, element_error_bound);
+}
+
+TEST(CornellAccuracy, SubdividedErrorWithinBound) {
+  const ReferenceFile reference = read_reference(reference_file());
+  SolverOptions options;
+  options.refine_rounds = 2;
+  const Solution solution = solve_cornell(1000, options);
+  const SceneView view(solution);
+  const PointValues values = evaluate_at_points(view, reference);
+  const double e = relative_l2_error(reference, values.element);
+  const double v = relative_l2_error(reference, values.view);
+  std::printf("%d elements from 1000 patches: element error %.4f, view %.4f\n",
+              solution.scene.mesh.face_count(), e, v);
+  EXPECT_GT(solution.scene.mesh.face_count(), 2000);
+  EXPECT_LE(e, refined_element_error_bound);
+  EXPECT_LE(v, refined_view_error_bound);
 }
 
 }  // namespace

@@ -103,6 +103,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::visibility_epsilon),
       solver_key("hidden_rays", "rays per element to find elements seeing only back sides",
                  &SolverOptions::hidden_rays),
+      solver_key("open_push_rays", "rays per element for the open-fraction push (0 off)",
+                 &SolverOptions::open_push_rays),
   };
   return table;
 }
