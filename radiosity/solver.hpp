@@ -38,11 +38,11 @@ struct SolverOptions {
   /// passes), about what a 20% smaller epsilon buys.
   bool radiosity_weighted = false;
   /// Push a cluster's irradiance to its parts along the gradient of its links' kernels
-  /// (LinkTransport), not uniformly. Off by default: on the Cornell box it lowers the error
-  /// against the path tracer by about 1% of itself (0.0735 to 0.0726 at 3k patches), and the
-  /// closed box of Energy.ClosedBoxConservesAtEveryRefinementThreshold then misses its energy
-  /// balance by 0.62% at a coarse threshold, which is not understood yet.
-  bool gradient_push = false;
+  /// (LinkTransport), not uniformly. With the open-fraction push (open_push_rays) it lowers the
+  /// Cornell error against the path tracer from 0.046 to 0.044 at 10k patches; without it,
+  /// the closed box of Energy.ClosedBoxConservesAtEveryRefinementThreshold missed its balance
+  /// by 0.6% (covered parts kept light that their cluster then radiated as if open).
+  bool gradient_push = true;
   /// Visibility refinement threshold (LinkOptions::visibility_epsilon; 0 = off), relative to
   /// the mean radiosity like refine_epsilon.
   double visibility_epsilon = 0.0;

@@ -85,12 +85,12 @@ fs::path reference_file() {
 // reshuffles the random streams moves the error like a new seed does); the reference's noise
 // enters as sqrt(e^2 + noise^2) - e, about 2e-5 at e ~ 0.05. A solver change that lowers an
 // error should lower its bound with it.
-// patch_count=1000: seed 1 0.1069, seeds 0.1065-0.1080.
+// patch_count=1000: seed 1 0.1066, seeds 0.1061-0.1077.
 constexpr double element_error_bound = 0.111;
-// patch_count=1000,refine_rounds=2 (about 5,000 elements): element values seed 1 0.0485,
-// seeds 0.0483-0.0497; what view shows seed 1 0.0517, seeds 0.0514-0.0525.
-constexpr double refined_element_error_bound = 0.053;
-constexpr double refined_view_error_bound = 0.055;
+// patch_count=1000,refine_rounds=2 (about 4,750 elements): element values seed 1 0.0471,
+// seeds 0.0468-0.0485; what view shows seed 1 0.0510, seeds 0.0507-0.0510.
+constexpr double refined_element_error_bound = 0.052;
+constexpr double refined_view_error_bound = 0.052;
 
 TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   const fs::path file = reference_file();
