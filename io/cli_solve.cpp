@@ -120,7 +120,8 @@ CommandAction add_solve_command(CLI::App& app) {
       ->check(CLI::Range(1e-4, 10.0))
       ->capture_default_str();
   app.add_option("--min-element", args->solver.min_element_m,
-                 "Elements whose bounding-box diagonal is below this (m) are not split")
+                 "Elements whose bounding-box diagonal is below this (m) are not split; 0: 0.1% "
+                 "of the scene's bounding-box diagonal")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   app.add_option("--max-elements", args->solver.max_elements,

@@ -346,6 +346,13 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   }
 }
 
+/// Diagonal of the mesh's bounding box, m.
+double scene_diagonal(const PatchMesh& mesh) {
+  Eigen::AlignedBox3d box;
+  for (int v = 0; v < mesh.vertex_count(); ++v) box.extend(mesh.point(v));
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
 /// Rows of m for the faces of a refined mesh: each child starts from its parent's value.
 RowMatrix take_rows(const RowMatrix& m, const std::vector<int>& parent) {
   RowMatrix out(static_cast<int>(parent.size()), m.cols());
@@ -394,7 +401,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
         radiosity[i] = b.row(i).cast<double>().dot(binned.width.cast<double>());
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
           scene.mesh, radiosity, options.element_epsilon * reference_radiosity(scene, binned),
-          options.min_element_m);
+          options.min_element_for(scene_diagonal(scene.mesh)));
       const auto marked = std::count(marks.begin(), marks.end(), 1);
       if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) break;
       RefinedMesh refined = refine_marked(scene.mesh, marks);

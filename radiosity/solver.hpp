@@ -65,8 +65,14 @@ struct SolverOptions {
   /// The jump that splits an element, relative to the scene's mean radiosity (the scale of
   /// refine_epsilon too). Below 0 every element is split each round (uniform subdivision).
   double element_epsilon = 0.05;
-  /// Elements whose bounding box diagonal is below this (m) are not split.
-  double min_element_m = 0.005;
+  /// The minimum element size min_element_m stands for (m), for a scene of this diagonal (m).
+  double min_element_for(double scene_diagonal_m) const {
+    return min_element_m > 0.0 ? min_element_m : 1e-3 * scene_diagonal_m;
+  }
+  /// Elements whose bounding box diagonal is below this (m) are not split; 0: 0.1% of the
+  /// scene's bounding-box diagonal (0.94 mm for the Cornell box), where a contact's strip of
+  /// straddling elements stops costing accuracy that matters at the benchmark's 1-2% level.
+  double min_element_m = 0.0;
   /// No round that could take the mesh past this many elements (each marked element makes at
   /// most 4, its closure bisections aside).
   int max_elements = 1000000;

@@ -265,7 +265,6 @@ TEST(SolutionFile, SubdividedElementsComeBackWithTheirPatches) {
   SolverOptions options;
   options.refine_rounds = 1;
   options.element_epsilon = -1.0;  // split every element
-  options.min_element_m = 0.0;
   const Solution s = solve_radiosity(std::move(scene), options);
   ASSERT_EQ(s.scene.mesh.face_count(), 4 * patches);
   write_solution(folder.path / "s.vtp", s);

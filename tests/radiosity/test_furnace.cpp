@@ -45,7 +45,6 @@ TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
   SolverOptions options;
   options.refine_rounds = 2;
   options.element_epsilon = -1.0;  // uniform subdivision: a furnace has no jumps to find
-  options.min_element_m = 0.0;
   const Solution sol = solve_radiosity(std::move(scene), options);
   const PatchMesh& m = sol.scene.mesh;
   EXPECT_EQ(m.face_count(), 16 * base) << "every element split twice";
