@@ -389,12 +389,18 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   Exits exits{std::vector<double>(scene.mesh.face_count(), 0.0),
               std::vector<double>(scene.mesh.face_count(), 0.0)};
   if (scene.mesh.face_count() > 0 && binned.emitted_w > 0.0) {
+    // Rounds that only decide where to split run at a coarser link threshold (their links
+    // are rebuilt next round anyway); the mesh they end with is solved once more at the
+    // threshold asked for.
+    SolverOptions coarse = options;
+    coarse.refine_epsilon *= options.round_epsilon_factor;
     for (int round = 0;; ++round) {
       const bool more = round < options.refine_rounds &&
                         scene.mesh.face_count() < options.max_elements;
-      // Exits are measured every round (cosine rays per element, cheap next to the links): a
-      // round that marks nothing is the last.
-      solve_round(scene, binned, options, round, b, h, report, &exits, progress);
+      const bool final_pass = !more || options.round_epsilon_factor == 1.0;
+      // Exits are measured every round (cosine rays per element, cheap next to the links).
+      solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report, &exits,
+                  progress);
       if (!more) break;
       std::vector<double> radiosity(scene.mesh.face_count());
       for (int i = 0; i < scene.mesh.face_count(); ++i)
@@ -403,7 +409,11 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
           scene.mesh, radiosity, options.element_epsilon * reference_radiosity(scene, binned),
           options.min_element_for(scene_diagonal(scene.mesh)));
       const auto marked = std::count(marks.begin(), marks.end(), 1);
-      if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) break;
+      if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) {
+        if (!final_pass) solve_round(scene, binned, options, round + 1, b, h, report, &exits,
+                                     progress);
+        break;
+      }
       RefinedMesh refined = refine_marked(scene.mesh, marks);
       b = take_rows(b, refined.parent);
       h = take_rows(h, refined.parent);

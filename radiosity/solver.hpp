@@ -65,6 +65,9 @@ struct SolverOptions {
   /// The jump that splits an element, relative to the scene's mean radiosity (the scale of
   /// refine_epsilon too). Below 0 every element is split each round (uniform subdivision).
   double element_epsilon = 0.05;
+  /// Link threshold of the rounds before the last, as a multiple of refine_epsilon: they only
+  /// decide where to split.
+  double round_epsilon_factor = 4.0;
   /// The minimum element size min_element_m stands for (m), for a scene of this diagonal (m).
   double min_element_for(double scene_diagonal_m) const {
     return min_element_m > 0.0 ? min_element_m : 1e-3 * scene_diagonal_m;

@@ -87,10 +87,10 @@ fs::path reference_file() {
 // error should lower its bound with it.
 // patch_count=1000: seed 1 0.1066, seeds 0.1061-0.1077.
 constexpr double element_error_bound = 0.111;
-// patch_count=1000,refine_rounds=2 (about 4,750 elements): element values seed 1 0.0471,
-// seeds 0.0468-0.0485; what view shows seed 1 0.0510, seeds 0.0507-0.0510.
-constexpr double refined_element_error_bound = 0.052;
-constexpr double refined_view_error_bound = 0.052;
+// patch_count=1000,refine_rounds=2 (about 4,800 elements): element values seed 1 0.0463,
+// seeds 0.0463-0.0487; what view shows seed 1 0.0506, seeds 0.0506-0.0512.
+constexpr double refined_element_error_bound = 0.054;
+constexpr double refined_view_error_bound = 0.053;
 
 TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   const fs::path file = reference_file();

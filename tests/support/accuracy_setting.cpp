@@ -105,6 +105,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::hidden_rays),
       solver_key("open_push_rays", "rays per element for the open-fraction push (0 off)",
                  &SolverOptions::open_push_rays),
+      solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",
+                 &SolverOptions::round_epsilon_factor),
   };
   return table;
 }
