@@ -1,6 +1,4 @@
 // relrad solve SCENE.json -o SOLUTION.vtp: the offline lighting precompute.
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -64,17 +62,23 @@ int run_solve(const SolveArgs& args) {
   Diagnostics diagnostics;
   Scene scene = load_scene(args.scene, diagnostics);
   if (!args.quiet) diagnostics.print(std::cerr);
-  // Subdivision grows the mesh up to 4x a round, and never past --max-elements.
-  const double growth =
-      std::min(std::pow(4.0, args.solver.refine_rounds),
-               std::max(1.0, static_cast<double>(args.solver.max_elements) /
-                                 std::max(1, scene.mesh.face_count())));
   check_memory("solving " + args.scene.string(),
-               solve_memory(growth * scene.mesh.face_count(), growth * scene.mesh.vertex_count(),
-                            scene.grid.bins(), args.solver.refine_epsilon));
+               solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
+                            args.solver.refine_epsilon));
 
   ProgressBar progress(args.quiet);
   SolverOptions options = args.solver;
+  // Subdivision rounds are checked as they come, with the elements they will have: a bound
+  // made up front (4x a round) would refuse solves that fit, as most rounds grow far less.
+  const int bins = scene.grid.bins();
+  options.before_round = [&args, bins](int elements, int vertices) {
+    std::vector<MemoryItem> items = solve_memory(elements, vertices, bins,
+                                                 args.solver.refine_epsilon);
+    for (MemoryItem& item : items) item.setting = "--refine-rounds or --max-elements (or raise --refine-jump)";
+    check_memory("subdivision round of " + args.scene.string() + " (" +
+                     std::to_string(elements) + " elements)",
+                 items);
+  };
   options.progress = [&progress](const char* phase, double fraction) {
     progress.update(phase, fraction);
   };

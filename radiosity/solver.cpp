@@ -418,6 +418,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       b = take_rows(b, refined.parent);
       h = take_rows(h, refined.parent);
       scene.mesh = std::move(refined.mesh);
+      if (options.before_round) options.before_round(scene.mesh.face_count(), scene.mesh.vertex_count());
       binned = bin_scene(scene);
       report.refine_rounds = round + 1;
     }

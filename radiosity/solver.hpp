@@ -84,6 +84,9 @@ struct SolverOptions {
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the
   /// power absorbed by back sides of one-sided surfaces).
   int escape_rays = 16;
+  /// Called from the calling thread before each subdivision round's links are built, with the
+  /// round's element and vertex counts: the io layer's memory guard (it throws to stop).
+  std::function<void(int elements, int vertices)> before_round;
   /// Called from the calling thread with a phase name and the fraction done in [0, 1].
   std::function<void(const char* phase, double fraction)> progress;
 };

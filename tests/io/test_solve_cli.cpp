@@ -59,6 +59,23 @@ TEST(SolveCli, SubdivisionSplitsElementsAndRecordsTheirPatches) {
   fs::remove_all(dir);
 }
 
+TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
+  // 400 patches fit in 50 MB (links about 3 MB); splitting nearly every element each round makes
+  // about 6,400 elements by the second round, whose links (about 51 MB) do not: the solve stops
+  // there, with an error naming the round and the settings, and writes nothing.
+  const fs::path dir = folder("memory");
+  write_bytes(dir / "box.json", box_scene);
+  const auto run = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
+                                  (dir / "x.vtp").string() +
+                                  " --refine-rounds 5 --refine-jump 0.0001 --min-element 0.001",
+                              "RELRAD_MEMORY_LIMIT_MB=50");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("subdivision round"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("--max-elements"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir / "x.vtp"));
+  fs::remove_all(dir);
+}
+
 TEST(SolveCli, AccuracyOptionsOutOfRangeAreUsageErrors) {
   const fs::path dir = folder("range");
   write_bytes(dir / "box.json", box_scene);
