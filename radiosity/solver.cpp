@@ -303,6 +303,10 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
   // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
   const int passes = round == 0 ? options.refine_passes : 1;
+  // With subdivision each round names itself, so the bar's return to 0 reads as a new round.
+  const std::string prefix =
+      options.refine_rounds > 0 ? "round " + std::to_string(round + 1) + ": " : "";
+  const std::string form_factors = prefix + "form factors", solve = prefix + "solve";
   PairCache earlier;  // the previous pass's pairs: same seed and rays, so reused exactly
   for (int pass = 0; pass < passes; ++pass) {
     const bool last = pass + 1 == passes;
@@ -320,7 +324,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     lo.reuse = pass > 0 ? &earlier : nullptr;
     lo.keep_pairs = !last;
     LinkSet links = build_links(mesh, tree, engine, lo,
-                                [&](double f) { progress("form factors", f); });
+                                [&](double f) { progress(form_factors.c_str(), f); });
     earlier = std::move(links.pairs);
     report.links = links.size();
     report.rays += links.rays;
@@ -335,7 +339,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     SolverOptions pass_options = options;
     if (!last) pass_options.tolerance = std::max(options.tolerance, 1e-2);
     iterate(scene, binned, transport, pass_options, !last, b, h, report,
-            [&](double f) { progress("solve", f); });
+            [&](double f) { progress(solve.c_str(), f); });
     report.solve_seconds += seconds_since(t_solve);
   }
   if (exits && options.escape_rays > 0) {
