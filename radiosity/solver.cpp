@@ -402,9 +402,9 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       const bool more = round < options.refine_rounds &&
                         scene.mesh.face_count() < options.max_elements;
       const bool final_pass = !more || options.round_epsilon_factor == 1.0;
-      // Exits are measured every round (cosine rays per element, cheap next to the links).
-      solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report, &exits,
-                  progress);
+      // Exits (escaped and back-absorbed power, for the report) only where the solve may end.
+      solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report,
+                  final_pass ? &exits : nullptr, progress);
       if (!more) break;
       std::vector<double> radiosity(scene.mesh.face_count());
       for (int i = 0; i < scene.mesh.face_count(); ++i)
