@@ -12,9 +12,12 @@ source "$(dirname "$0")/../example_setup.sh" cornell_box always "$@"
 pose=(--position 0.278,0.273,-0.8 --forward 0,0,1 --up 0,1,0 --fov 39.3)
 camera=("${pose[@]}" --size 512x512 --spp 4)
 
+# Two element subdivision rounds on the scene's 10k patches: elements go to the shadow edges, the
+# blocks' contacts and the lamp's surroundings (about 23k elements; against the path-traced
+# reference the error of what view shows falls from 0.050 to 0.026, for about 2 s more a solve).
 for scene in cornell_box cornell_box_blackbody; do
   "$relrad" check "$here/$scene.json" > "$out/$scene.check.txt"
-  "$relrad" solve "$here/$scene.json" -o "$out/$scene.vtp"
+  "$relrad" solve "$here/$scene.json" -o "$out/$scene.vtp" --refine-rounds 2
 done
 
 # At rest: the measured box.
