@@ -17,16 +17,13 @@
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/link_oracle.hpp"
+#include "radiosity/pair_refinement.hpp"
 
 namespace relrad {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-struct Pair {
-  int a, b;
-};
 
 // A linked pair waiting for its rays: F_ab = A_b sum_r g_r v_r and F_ba = A_a sum_r g_r v_r
 // over its rays [first, first + count), v_r = 1 for an unoccluded ray.
@@ -57,65 +54,6 @@ Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
   r.ignore0 = i;
   r.ignore1 = j;
   return r;
-}
-
-/// Children pairs of p for a split action, into out; returns how many (0-3).
-int children(const ClusterTree& tree, Pair p, PairAction action, Pair* out) {
-  const ClusterNode& a = tree.node(p.a);
-  switch (action) {
-    case PairAction::split_a:
-      out[0] = {a.child[0], p.b};
-      out[1] = {a.child[1], p.b};
-      return 2;
-    case PairAction::split_b: {
-      const ClusterNode& b = tree.node(p.b);
-      out[0] = {p.a, b.child[0]};
-      out[1] = {p.a, b.child[1]};
-      return 2;
-    }
-    case PairAction::split_self:
-      out[0] = {a.child[0], a.child[0]};
-      out[1] = {a.child[1], a.child[1]};
-      out[2] = {a.child[0], a.child[1]};
-      return 3;
-    default: return 0;
-  }
-}
-
-/// Breadth-first refinement from the frontier (the root's self-link first); returns the linked pairs in a fixed
-/// order (each round's pairs in the order of their parents). Each round classifies in
-/// parallel, counts every pair's outputs, and writes them at prefix-sum offsets in parallel.
-std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle,
-                               std::vector<Pair> frontier) {
-  std::vector<Pair> next, linked;
-  std::vector<PairAction> action;
-  std::vector<long long> at;  // per frontier pair: first output slot in next
-  while (!frontier.empty()) {
-    const std::size_t n = frontier.size();
-    action.resize(n);
-    at.resize(n + 1);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t k = r.begin(); k != r.end(); ++k)
-                          action[k] = oracle.classify(frontier[k].a, frontier[k].b);
-                      });
-    long long total = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      at[k] = total;
-      if (action[k] == PairAction::link) linked.push_back(frontier[k]);
-      total += action[k] == PairAction::split_self ? 3
-               : action[k] == PairAction::split_a || action[k] == PairAction::split_b ? 2
-                                                                                      : 0;
-    }
-    next.resize(total);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t k = r.begin(); k != r.end(); ++k)
-                          children(tree, frontier[k], action[k], &next[at[k]]);
-                      });
-    frontier.swap(next);
-  }
-  return linked;
 }
 
 class Sampler {

@@ -21,6 +21,7 @@
 #include "mesh/refine.hpp"
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/element_marks.hpp"
+#include "radiosity/exit_rays.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
 #include "radiosity/link_transport.hpp"
@@ -95,84 +96,6 @@ double mean_reflectance(const Scene& scene, const BinnedScene& s) {
   for (int i = 0; i < scene.mesh.face_count(); ++i)
     rho += scene.mesh.area(i) * s.rho.row(scene.mesh.material(i)).cast<double>().dot(spectrum);
   return std::min(0.95, rho / (scene.mesh.total_area() * std::max(spectrum.sum(), 1e-300)));
-}
-
-/// Per patch, the fractions of its cosine-weighted hemisphere (stratified rays) that escape the
-/// scene and that end on the back side of a one-sided surface (a lamp's back, seen from the
-/// ceiling): no link carries that power, the back side absorbs it.
-struct Exits {
-  std::vector<double> escape, back;
-};
-
-/// Exits of every patch from at least `rays` cosine rays; patches carrying a large share of the
-/// power (lamps) get a share of the total budget, up to 4096 rays,
-/// so that the escaped-power figure is not dominated by the sampling noise of a few lamp patches
-/// (16 rays on the Cornell lamp's 70 patches gave 0.203 instead of 0.187: a 2 % energy error).
-/// power: A_i B_i per patch, W.
-Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                     std::span<const double> power, std::uint64_t seed, int max_rays = 4096) {
-  const double total = std::max(std::accumulate(power.begin(), power.end(), 0.0), 1e-300);
-  const double budget = static_cast<double>(std::max(rays, 1)) * mesh.face_count();
-  Exits out{std::vector<double>(mesh.face_count(), 0.0),
-            std::vector<double>(mesh.face_count(), 0.0)};
-  tbb::parallel_for(0, mesh.face_count(), [&](int i) {
-    const double want = std::clamp(budget * power[i] / total, static_cast<double>(rays),
-                                   static_cast<double>(std::max(rays, max_rays)));
-    const int side = std::max(1, static_cast<int>(std::lround(std::sqrt(want))));
-    const Eigen::Vector3d n = mesh.normal(i);
-    const Eigen::Vector3d t = n.unitOrthogonal(), b = n.cross(t);
-    const auto tri = mesh.triangle(i);
-    std::vector<Ray> batch(side * side);
-    for (int k = 0; k < side * side; ++k) {
-      const auto u = [&](int c) { return hash_uniform(seed ^ 0x5eedULL, i, k, c); };
-      const double u1 = (k / side + u(0)) / side, u2 = (k % side + u(1)) / side;
-      const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
-      const Eigen::Vector3d dir = r * std::cos(phi) * t + r * std::sin(phi) * b +
-                                  std::sqrt(std::max(0.0, 1.0 - u1)) * n;
-      const Eigen::Vector3d p = sample_triangle_stratum(mesh.point(tri[0]), mesh.point(tri[1]),
-                                                        mesh.point(tri[2]), k, u(2), u(3));
-      batch[k].origin = p.cast<float>();
-      batch[k].direction = dir.cast<float>();
-      batch[k].t_near = 1e-6f;
-      batch[k].ignore0 = i;
-    }
-    std::vector<Hit> hit(batch.size());
-    engine.closest_hit(batch, hit);
-    int escaped = 0, back = 0;
-    for (std::size_t k = 0; k < batch.size(); ++k) {
-      if (hit[k].face < 0) ++escaped;
-      else if (mesh.normal(hit[k].face).dot(batch[k].direction.cast<double>()) > 0.0) ++back;
-    }
-    out.escape[i] = static_cast<double>(escaped) / batch.size();
-    out.back[i] = static_cast<double>(back) / batch.size();
-  });
-  return out;
-}
-
-/// Per element, 1 when every one of `rays` stratified cosine rays from it ends on the back of a
-/// one-sided surface (the ceiling above a lamp hung just below it, a floor under a cupboard):
-/// it can receive no light, since every direction it receives from shows a black back. Such
-/// elements are left out of the cluster tree, so that no cluster link averages visibility over
-/// them and their visible neighbours (which lit the ceiling above the Cornell lamp at 21% of the
-/// ceiling's mean and sent 0.5% of the emitted power into the lamp's back).
-std::vector<unsigned char> hidden_elements(const PatchMesh& mesh, const RayEngine& engine,
-                                           int rays, std::uint64_t seed) {
-  const std::vector<double> uniform(mesh.face_count(), 1.0);
-  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x41d3ULL, rays);
-  std::vector<unsigned char> out(mesh.face_count());
-  for (int i = 0; i < mesh.face_count(); ++i) out[i] = exits.back[i] >= 1.0;
-  return out;
-}
-
-/// Per element, the part of its cosine-weighted hemisphere that does not end on the back of a
-/// one-sided surface, from `rays` stratified rays (LinkTransport's open_fraction).
-std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                                   std::uint64_t seed) {
-  const std::vector<double> uniform(mesh.face_count(), 1.0);
-  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x09e4ULL, rays);
-  std::vector<double> out(mesh.face_count());
-  for (int i = 0; i < mesh.face_count(); ++i) out[i] = 1.0 - exits.back[i];
-  return out;
 }
 
 /// Per patch: largest reflectance over the bins (the oracle's receiver factor).
