@@ -11,12 +11,11 @@
 namespace relrad {
 
 ClusterTree::ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2,
-                         std::span<const double> max_reflectance,
-                         std::span<const unsigned char> hidden) {
-  m_leaf.assign(mesh.face_count(), -1);
-  for (int p = 0; p < mesh.face_count(); ++p)
-    if (hidden.empty() || !hidden[p]) m_order.push_back(p);
-  const int n = static_cast<int>(m_order.size());
+                         std::span<const double> max_reflectance) {
+  const int n = mesh.face_count();
+  m_order.resize(n);
+  std::iota(m_order.begin(), m_order.end(), 0);
+  m_leaf.assign(n, -1);
   m_nodes.reserve(std::max(1, 2 * n - 1));
   if (n > 0) build(mesh, emission_w_m2, max_reflectance, 0, n);
   m_area_prefix.resize(n + 1, 0.0);

@@ -49,17 +49,14 @@ struct ClusterNode {
 class ClusterTree {
  public:
   /// Per patch: emitted exitance summed over bins (W m^-2) and largest reflectance over bins.
-  /// Patches with hidden[p] != 0 (empty: none) are left out of the tree: no link reaches them.
   ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2,
-              std::span<const double> max_reflectance,
-              std::span<const unsigned char> hidden = {});
+              std::span<const double> max_reflectance);
 
   const std::vector<ClusterNode>& nodes() const { return m_nodes; }
   const ClusterNode& node(int n) const { return m_nodes[n]; }
   int node_count() const { return static_cast<int>(m_nodes.size()); }
   /// Patch indices in tree order: every node's patches are contiguous.
   const std::vector<int>& order() const { return m_order; }
-  /// The leaf of a patch, -1 for a hidden one.
   int leaf_of(int patch) const { return m_leaf[patch]; }
   /// The patch of node n holding area fraction u in [0, 1) of the node, in tree order: area-
   /// weighted sampling, stratified when u is.

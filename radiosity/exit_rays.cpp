@@ -57,21 +57,6 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
   return out;
 }
 
-/// Per element, 1 when every one of `rays` stratified cosine rays from it ends on the back of a
-/// one-sided surface (the ceiling above a lamp hung just below it, a floor under a cupboard):
-/// it can receive no light, since every direction it receives from shows a black back. Such
-/// elements are left out of the cluster tree, so that no cluster link averages visibility over
-/// them and their visible neighbours (which lit the ceiling above the Cornell lamp at 21% of the
-/// ceiling's mean and sent 0.5% of the emitted power into the lamp's back).
-std::vector<unsigned char> hidden_elements(const PatchMesh& mesh, const RayEngine& engine,
-                                           int rays, std::uint64_t seed) {
-  const std::vector<double> uniform(mesh.face_count(), 1.0);
-  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x41d3ULL, rays);
-  std::vector<unsigned char> out(mesh.face_count());
-  for (int i = 0; i < mesh.face_count(); ++i) out[i] = exits.back[i] >= 1.0;
-  return out;
-}
-
 /// Per element, the part of its cosine-weighted hemisphere that does not end on the back of a
 /// one-sided surface, from `rays` stratified rays (LinkTransport's open_fraction).
 std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,

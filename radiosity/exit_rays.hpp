@@ -25,11 +25,6 @@ struct Exits {
 Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
                      std::span<const double> power, std::uint64_t seed, int max_rays = 4096);
 
-/// Per element, 1 when every one of `rays` cosine rays ends on a back side (it can receive no
-/// light).
-std::vector<unsigned char> hidden_elements(const PatchMesh& mesh, const RayEngine& engine,
-                                           int rays, std::uint64_t seed);
-
 /// Per element, the part of its cosine-weighted hemisphere that does not end on a back side.
 std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
                                    std::uint64_t seed);

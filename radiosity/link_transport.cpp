@@ -54,7 +54,6 @@ LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
   }
   if (m_gradient_push) {
     m_node_bsum.assign(nodes, 0.0);
-    m_own_sum.assign(nodes, 0.0);
     m_own_gradient.assign(nodes, Eigen::Vector3d::Zero());
   }
 }
@@ -150,18 +149,13 @@ void LinkTransport::gather() {
           in[c] = vec(m_i, n, c);
           std::fill(in[c], in[c] + m_bins, 0.0f);
         }
-      // The linear push needs, per flat inner receiver, its links' bin-summed irradiance and
-      // its gradient: O(1) per link from the sources' bin sums.
-      const bool gradient = m_gradient_push && m_vec[n] < 0 && !recv.leaf();
-      if (gradient) {
-        double sum = 0.0;
+      // The linear push needs, per flat inner receiver, the gradient of its links' bin-summed
+      // irradiance: O(1) per link from the sources' bin sums.
+      if (m_gradient_push && m_vec[n] < 0 && !recv.leaf()) {
         Eigen::Vector3d grad = Eigen::Vector3d::Zero();
-        for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
-          const double v = m_links.factor[l] * m_node_bsum[m_links.source[l]];
-          sum += v;
-          grad += v * kernel_gradient(n, m_links.source[l]);
-        }
-        m_own_sum[n] = sum;
+        for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l)
+          grad += m_links.factor[l] * m_node_bsum[m_links.source[l]] *
+                  kernel_gradient(n, m_links.source[l]);
         m_own_gradient[n] = grad;
       }
       for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
@@ -225,22 +219,22 @@ void LinkTransport::push(RowMatrix& h) {
     double factor[2] = {1.0, 1.0};
     if (total > 0.0 || !m_open.empty()) {
       double power = 0.0;
-      for (int c = 0; c < 2; ++c) {
-        const ClusterNode& cn = m_tree.node(node.child[c]);
+      for (int side = 0; side < 2; ++side) {
+        const ClusterNode& cn = m_tree.node(node.child[side]);
         if (total > 0.0) {
-          factor[c] = std::max(0.0, 1.0 + gradient.dot(cn.centroid - node.centroid) / total);
-          inherited[node.child[c]] = gradient;
+          factor[side] = std::max(0.0, 1.0 + gradient.dot(cn.centroid - node.centroid) / total);
+          inherited[node.child[side]] = gradient;
         }
-        if (!m_open.empty()) factor[c] *= m_open[node.child[c]];
-        power += cn.area * factor[c];
+        if (!m_open.empty()) factor[side] *= m_open[node.child[side]];
+        power += cn.area * factor[side];
       }
       for (double& f : factor) f = power > 0.0 ? f * node.area / power : 1.0;
     }
-    for (int c = 0; c < 2; ++c) {
-      const int child = node.child[c];
+    for (int side = 0; side < 2; ++side) {
+      const int child = node.child[side];
       const ClusterNode& cn = m_tree.node(child);
       float* hc = &m_node_h(child, 0);
-      const float scale = static_cast<float>(factor[c]);
+      const float scale = static_cast<float>(factor[side]);
       for (int k = 0; k < m_bins; ++k) hc[k] += scale * hp[k];
       if (m_vec[n] < 0) continue;
       for (int c = 0; c < 3; ++c) {

@@ -53,11 +53,11 @@ class LinkTransport {
   std::vector<int> m_vec;        // per node: index into the vector blocks, -1 when flat
   RowMatrix m_node_b, m_node_h;  // nodes x bins: area-averaged radiosity, uniform irradiance
   std::vector<float> m_w, m_i;   // 3 x bins per non-flat node: W (W nm^-1), I (W m^-2 nm^-1)
-  // Linear push (flat nodes): per node the bin-summed radiosity (pull), and the bin-summed
-  // irradiance of its own links and its gradient in the node's plane (gather), W m^-2, W m^-3.
+  // Linear push (flat nodes): per node the bin-summed radiosity (pull, W m^-2) and the
+  // gradient in the node's plane of its own links' bin-summed irradiance (gather, W m^-3).
   std::vector<float> m_width;
   bool m_gradient_push;
-  std::vector<double> m_node_bsum, m_own_sum;
+  std::vector<double> m_node_bsum;
   std::vector<Eigen::Vector3d> m_own_gradient;
   std::vector<double> m_open;  // per node: area mean of the patches' open fractions
   std::vector<Eigen::Vector3d> m_open_vector;  // per node: sum of A_k open_k n_k, m^2

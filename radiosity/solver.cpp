@@ -118,6 +118,14 @@ std::vector<double> node_max_radiosity(const ClusterTree& tree, const RowMatrix&
   return out;
 }
 
+/// Per patch, its row of b summed over the bins (b in W m^-2 nm^-1, width in nm): W m^-2.
+std::vector<double> bin_sums(const RowMatrix& b, const Eigen::VectorXf& width) {
+  const Eigen::VectorXd w = width.cast<double>();
+  std::vector<double> out(b.rows());
+  for (Eigen::Index i = 0; i < b.rows(); ++i) out[i] = b.row(i).cast<double>().dot(w);
+  return out;
+}
+
 /// Per patch its radiosity summed over bins, and per node the area mean of that (W m^-2): the
 /// radiosity weights of cluster links (LinkOptions::patch_radiosity).
 struct RadiosityWeights {
@@ -127,9 +135,7 @@ struct RadiosityWeights {
 RadiosityWeights radiosity_weights(const PatchMesh& mesh, const ClusterTree& tree,
                                    const RowMatrix& b, const Eigen::VectorXf& width) {
   RadiosityWeights w;
-  w.patch.resize(mesh.face_count());
-  for (int i = 0; i < mesh.face_count(); ++i)
-    w.patch[i] = b.row(i).cast<double>().dot(width.cast<double>());
+  w.patch = bin_sums(b, width);
   std::vector<double> power(tree.node_count());
   w.node_mean.resize(tree.node_count());
   for (int n = tree.node_count() - 1; n >= 0; --n) {  // children follow parents
@@ -188,7 +194,6 @@ void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& trans
   });
 }
 
-
 /// The scene's mean radiosity estimate, W m^-2 summed over bins: emitted power over area, times
 /// the interreflection gain 1 / (1 - mean reflectance). The scale of every error threshold.
 double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
@@ -207,14 +212,11 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   const auto t_setup = Clock::now();
   const RayEngine engine(mesh);
   const std::vector<double> rho_max = max_reflectance(scene, binned);
-  const std::vector<unsigned char> hidden =
-      options.hidden_rays > 0 ? hidden_elements(mesh, engine, options.hidden_rays, options.seed)
-                              : std::vector<unsigned char>{};
   const std::vector<double> open = options.open_push_rays > 0
                                        ? open_fractions(mesh, engine, options.open_push_rays,
                                                         options.seed)
                                        : std::vector<double>{};
-  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max, hidden);
+  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max);
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
   lo.b_reference = reference_radiosity(scene, binned);
@@ -266,9 +268,8 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     report.solve_seconds += seconds_since(t_solve);
   }
   if (exits && options.escape_rays > 0) {
-    std::vector<double> power(n);
-    for (int i = 0; i < n; ++i)
-      power[i] = mesh.area(i) * b.row(i).cast<double>().dot(binned.width.cast<double>());
+    std::vector<double> power = bin_sums(b, binned.width);
+    for (int i = 0; i < n; ++i) power[i] *= mesh.area(i);
     *exits = exit_fractions(mesh, engine, options.escape_rays, power, options.seed);
   }
 }
@@ -329,11 +330,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report,
                   final_pass ? &exits : nullptr, progress);
       if (!more) break;
-      std::vector<double> radiosity(scene.mesh.face_count());
-      for (int i = 0; i < scene.mesh.face_count(); ++i)
-        radiosity[i] = b.row(i).cast<double>().dot(binned.width.cast<double>());
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
-          scene.mesh, radiosity, options.element_epsilon * reference_radiosity(scene, binned),
+          scene.mesh, bin_sums(b, binned.width), options.element_epsilon * reference_radiosity(scene, binned),
           options.min_element_for(scene_diagonal(scene.mesh)));
       const auto marked = std::count(marks.begin(), marks.end(), 1);
       if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) {
@@ -345,7 +343,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       b = take_rows(b, refined.parent);
       h = take_rows(h, refined.parent);
       scene.mesh = std::move(refined.mesh);
-      if (options.before_round) options.before_round(scene.mesh.face_count(), scene.mesh.vertex_count());
+      if (options.before_round)
+        options.before_round(scene.mesh.face_count(), scene.mesh.vertex_count());
       binned = bin_scene(scene);
       report.refine_rounds = round + 1;
     }

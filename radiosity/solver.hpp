@@ -46,13 +46,6 @@ struct SolverOptions {
   /// Visibility refinement threshold (LinkOptions::visibility_epsilon; 0 = off), relative to
   /// the mean radiosity like refine_epsilon.
   double visibility_epsilon = 0.0;
-  /// Cosine rays per element to find elements that see only back sides (they receive nothing
-  /// and are left out of the links); 0: none. Off by default: with 16 rays, elements that see
-  /// 1-2% of the room past a lamp's edge count as hidden and the light they would have got is
-  /// lost (0.6-0.9% of the power in Energy.ClosedBoxConservesAtEveryRefinementThreshold at
-  /// epsilon 0.05-0.2), although on the Cornell box at 10k patches it lowers the error against
-  /// the path tracer from 0.052 to 0.048.
-  int hidden_rays = 0;
   /// Rays per element for its open fraction (LinkTransport): cluster irradiance reaches the
   /// parts of a cluster in proportion to the part of their hemisphere that is not covered by a
   /// back side. 0: uniformly.

@@ -101,8 +101,6 @@ const std::vector<Key>& keys() {
                  &SolverOptions::gradient_push),
       solver_key("visibility_epsilon", "split partly visible cluster links above this (0 off)",
                  &SolverOptions::visibility_epsilon),
-      solver_key("hidden_rays", "rays per element to find elements seeing only back sides",
-                 &SolverOptions::hidden_rays),
       solver_key("open_push_rays", "rays per element for the open-fraction push (0 off)",
                  &SolverOptions::open_push_rays),
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",
