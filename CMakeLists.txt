@@ -53,8 +53,11 @@ endforeach()
 file(CONFIGURE OUTPUT ${CIE_INC} CONTENT "${cie_body}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CIE_CSV})
 
+# A library is every *.cpp under its folder, subfolders included (io/ groups its code by role:
+# cli/, formats/<format>/, guards/); io/cli/main/ holds the executable's main, not library code.
 function(relrad_library name)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "/io/cli/main/")
   add_library(relrad_${name} STATIC ${sources})
   target_include_directories(relrad_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -74,7 +77,7 @@ target_link_libraries(relrad_io PUBLIC relrad_view nlohmann_json::nlohmann_json 
                                        VTK::CommonCore VTK::CommonDataModel VTK::IOCore VTK::IOXML
                                        PkgConfig::OIIO)
 
-add_executable(relrad io/main/relrad_main.cpp)
+add_executable(relrad io/cli/main/relrad_main.cpp)
 target_link_libraries(relrad PRIVATE relrad_io)
 
 if(RELRAD_TESTS)

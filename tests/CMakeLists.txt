@@ -1,14 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test executable per source folder; every *.cpp in tests/<folder>/ belongs to it.
+# One test executable per source folder; every *.cpp under tests/<folder>/ (subfolders mirror
+# the sources' rooms, e.g. tests/io/cli/) belongs to it. Test helpers are included relative to
+# tests/<folder>/.
 function(relrad_test_suite folder library)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(test_${folder} ${sources})
   target_link_libraries(test_${folder} PRIVATE ${library} GTest::gtest_main)
+  target_include_directories(test_${folder} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${folder})
   target_compile_definitions(test_${folder} PRIVATE
     RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RELRAD_BINARY="$<TARGET_FILE:relrad>")

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 #include "radiosity/solver.hpp"
 #include "reference_points.hpp"
 #include "view/scene_view.hpp"

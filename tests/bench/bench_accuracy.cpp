@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "accuracy_setting.hpp"
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 #include "radiosity/solver.hpp"
 #include "reference_points.hpp"
 #include "view/scene_view.hpp"

@@ -27,7 +27,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 #include "mesh/ray_engine.hpp"
 #include "radiosity/cie.hpp"
 #include "radiosity/solver.hpp"

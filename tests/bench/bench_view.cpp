@@ -16,7 +16,7 @@
 #include <tbb/global_control.h>
 
 #include "../radiosity/solver_scenes.hpp"
-#include "io/solution_file.hpp"
+#include "io/formats/solution/solution_file.hpp"
 #include "view/renderer.hpp"
 
 using namespace relrad;

@@ -22,7 +22,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 #include "tests/bench/reference_tracer.hpp"
 
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "accuracy_setting.hpp"
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 #include "radiosity/solver.hpp"
 #include "reference_points.hpp"
 #include "view/scene_view.hpp"

@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "io/mesh_reader.hpp"
+#include "io/formats/mesh/mesh_reader.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {

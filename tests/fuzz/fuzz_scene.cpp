@@ -5,7 +5,7 @@
 #include <exception>
 #include <string_view>
 
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {

@@ -9,7 +9,7 @@
 #include <unistd.h>
 
 #include "io/diagnostics.hpp"
-#include "io/solution_file.hpp"
+#include "io/formats/solution/solution_file.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {

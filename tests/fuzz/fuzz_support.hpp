@@ -4,7 +4,7 @@
 
 #include <tbb/global_control.h>
 
-#include "io/scene_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
 
 namespace relrad {
 

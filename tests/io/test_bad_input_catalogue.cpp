@@ -14,9 +14,9 @@
 #include <vtkPolyData.h>
 
 #include "io/diagnostics.hpp"
-#include "io/solution_file.hpp"
+#include "io/formats/solution/solution_file.hpp"
 #include "test_robust_support.hpp"
-#include "test_vtk_rewrite.hpp"
+#include "formats/solution/test_vtk_rewrite.hpp"
 
 namespace relrad {
 namespace {

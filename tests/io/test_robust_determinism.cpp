@@ -4,7 +4,7 @@
 // varies (timings, thread counts).
 #include <gtest/gtest.h>
 
-#include "io/solution_file.hpp"
+#include "io/formats/solution/solution_file.hpp"
 #include "test_robust_support.hpp"
 
 namespace relrad {

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <vector>
 
-#include "io/mesh_reader.hpp"
-#include "io/scene_reader.hpp"
-#include "io/solution_file.hpp"
+#include "io/formats/mesh/mesh_reader.hpp"
+#include "io/formats/scene/scene_reader.hpp"
+#include "io/formats/solution/solution_file.hpp"
 #include "test_robust_support.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 

@@ -1,0 +1,66 @@
+#include "io/cli/cli.hpp"
+
+#include <exception>
+#include <iostream>
+#include <map>
+
+#include "io/diagnostics.hpp"
+#include "io/guards/signals.hpp"
+
+namespace relrad {
+
+namespace {
+
+void add_version(CLI::App& app) { app.set_version_flag("--version", "relrad " RELRAD_VERSION); }
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  install_signal_handlers();
+  CLI::App app{"relrad: relativistic spectral radiosity for stationary scenes"};
+  app.require_subcommand(1);
+  add_version(app);
+
+  std::map<CLI::App*, CommandAction> actions;
+  auto add = [&](const char* name, const char* description, auto add_command) {
+    CLI::App* sub = app.add_subcommand(name, description);
+    add_version(*sub);
+    actions[sub] = add_command(*sub);
+  };
+  add("check", "Validate a scene and print a summary", add_check_command);
+  add("solve", "Solve the spectral radiosity of a scene in its rest frame", add_solve_command);
+  add("view", "Render what a moving observer sees", add_view_command);
+  add("probe", "Trace one viewing direction and print what the observer measures (JSON)",
+      add_probe_command);
+  add("fly", "Render a fly-through along an observer worldline (frames, fields, logs)", add_fly_command);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return exit_usage_error;
+  }
+
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return action();
+  } catch (const CLI::Error& e) {
+    std::cerr << "Error: " << e.what() << '\n';
+    return exit_usage_error;
+  } catch (const InputError& e) {
+    e.diagnostics().print(std::cerr);
+    return exit_input_error;
+  } catch (const std::exception& e) {
+    std::cerr << "Error: " << e.what() << '\n';
+    return exit_input_error;
+  }
+  return exit_usage_error;
+}
+
+}  // namespace relrad

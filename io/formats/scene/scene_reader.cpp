@@ -1,0 +1,304 @@
+// Scene files: the document, wavelength grid, meshing and materials (shapes: scene_shapes.cpp).
+#include "io/formats/scene/scene_reader.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "io/formats/scene/scene_reader_detail.hpp"
+
+namespace relrad {
+
+namespace detail {
+
+void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
+  const JsonNode root{&root_value, ""};
+  if (!m_checker.expect_object(root)) return;
+  m_checker.check_keys(root, {"format_version", "description", "wavelengths", "meshing",
+                              "spectra", "materials", "shapes"});
+  read_version(root);
+  m_checker.string(root, "description", false);
+  scene.grid = read_grid(root);
+  scene.max_beta = scene.grid.max_beta_supported();
+  const MeshingChoice meshing = apply_meshing_override(read_meshing(root));
+  if (const auto spectra = m_checker.member(root, "spectra", false))
+    m_spectra.read_library(*spectra);
+  read_materials(root, scene);
+  read_shapes(root);
+  m_spectra.check_coverage(scene.grid);
+  check_emitters(scene);
+  if (m_checker.diagnostics().has_errors()) return;
+
+  check_patch_estimate(meshing);
+  if (m_checker.diagnostics().has_errors()) return;
+  std::vector<Surface> surfaces = make_surfaces(meshing);
+  if (m_checker.diagnostics().has_errors()) return;
+  try {
+    scene.mesh = build_patch_mesh(std::move(surfaces), scene.meshing, meshing.options);
+  } catch (const std::exception& e) {
+    m_checker.error("/shapes", std::string("meshing failed: ") + e.what());
+    return;
+  }
+  for (const std::string& w : scene.meshing.warnings) m_checker.warning("", "meshing: " + w);
+  if (scene.mesh.face_count() == 0) m_checker.error("/shapes", "meshing produced no patches");
+}
+
+void SceneReader::read_version(const JsonNode& root) {
+  const auto version = m_checker.integer(root, "format_version", false);
+  if (!root->contains("format_version")) {
+    m_checker.error("", "missing key \"format_version\" (this relrad reads version " +
+                            std::to_string(scene_format_version) + ")");
+  } else if (version && *version != scene_format_version) {
+    m_checker.error("/format_version", "unsupported format_version " + std::to_string(*version) +
+                                           "; this relrad reads version " +
+                                           std::to_string(scene_format_version));
+  }
+}
+
+WavelengthGrid SceneReader::read_grid(const JsonNode& root) {
+  const WavelengthGrid fallback = WavelengthGrid::for_max_beta(0.9);
+  const auto node = m_checker.member(root, "wavelengths", false);
+  if (!node) return fallback;
+  if (!m_checker.expect_object(*node)) return fallback;
+  m_checker.check_keys(*node, {"max_beta", "min_nm", "max_nm", "bins"});
+  const int bins = m_checker.integer(*node, "bins", false, between(1, max_bin_count))
+                       .value_or(default_bin_count);
+  const bool explicit_range = (*node)->contains("min_nm") || (*node)->contains("max_nm");
+  if (explicit_range && (*node)->contains("max_beta")) {
+    m_checker.error(node->pointer, "give either \"max_beta\" or \"min_nm\" and \"max_nm\"");
+    return fallback;
+  }
+  if (!explicit_range) {
+    const auto beta = m_checker.number(*node, "max_beta", false, between(0.0, 1.0, false));
+    if (!beta && (*node)->contains("max_beta")) return fallback;
+    return WavelengthGrid::for_max_beta(beta.value_or(0.9), bins);
+  }
+  const auto lo = m_checker.number(*node, "min_nm", true, positive());
+  const auto hi = m_checker.number(*node, "max_nm", true, positive());
+  if (!lo || !hi) return fallback;
+  if (*lo >= *hi) {
+    m_checker.error(pointer_append(node->pointer, "max_nm"),
+                    "must be > min_nm (" + format_number(*lo) + "), got " + format_number(*hi));
+    return fallback;
+  }
+  const WavelengthGrid grid(*lo, *hi, bins);
+  if (*lo > observer_min_nm || *hi < observer_max_nm)
+    m_checker.warning(node->pointer,
+                      "the grid " + format_number(*lo) + "-" + format_number(*hi) +
+                          " nm does not contain the observer window 360-830 nm: colours will "
+                          "miss part of the spectrum even at rest");
+  return grid;
+}
+
+MeshingChoice SceneReader::read_meshing(const JsonNode& root) {
+  MeshingChoice choice;
+  choice.options.patch_count = m_limits.default_patch_count;
+  const auto node = m_checker.member(root, "meshing", false);
+  if (!node || !m_checker.expect_object(*node)) return choice;
+  m_checker.check_keys(*node, {"patch_size", "patch_count", "sharp_angle_deg"});
+  if ((*node)->contains("patch_size") && (*node)->contains("patch_count"))
+    m_checker.error(node->pointer, "give either \"patch_size\" or \"patch_count\", not both");
+  if (const auto size = m_checker.number(*node, "patch_size", false, non_negative())) {
+    choice.patch_size_m = *size;
+    choice.options.patch_count = 0;
+  }
+  if (const auto count = m_checker.integer(*node, "patch_count", false, between(1, m_limits.max_patch_count)))
+    choice.options.patch_count = *count;
+  if (const auto angle = m_checker.number(*node, "sharp_angle_deg", false, between(0.0, 180.0)))
+    choice.options.sharp_angle_deg = *angle;
+  return choice;
+}
+
+// The caller's meshing in place of the file's (which read_meshing has checked all the same).
+MeshingChoice SceneReader::apply_meshing_override(MeshingChoice file_choice) {
+  if (!m_meshing_override) return file_choice;
+  const MeshingOptions& o = *m_meshing_override;
+  if (o.patch_count < 0 || o.patch_count > m_limits.max_patch_count)
+    m_checker.error("/meshing", "overridden patch_count " + std::to_string(o.patch_count) +
+                                    " is outside [0, " + std::to_string(m_limits.max_patch_count) + "]");
+  if (!(o.sharp_angle_deg >= 0.0 && o.sharp_angle_deg <= 180.0))
+    m_checker.error("/meshing", "overridden sharp_angle_deg " + format_number(o.sharp_angle_deg) +
+                                    " is outside [0, 180]");
+  MeshingChoice choice;
+  choice.options = o;
+  return choice;
+}
+
+void SceneReader::read_materials(const JsonNode& root, Scene& scene) {
+  const auto node = m_checker.member(root, "materials", true);
+  if (!node || !m_checker.expect_object(*node)) return;
+  if ((*node)->empty()) m_checker.error(node->pointer, "must define at least one material");
+  for (const auto& [name, value] : (*node)->items()) {
+    const JsonNode m{&value, pointer_append(node->pointer, name)};
+    m_material_index[name] = static_cast<int>(scene.materials.size());
+    m_material_used.push_back(false);
+    m_material_pointer.push_back(m.pointer);
+    Material material;
+    material.name = name;
+    if (m_checker.expect_object(m)) {
+      m_checker.check_keys(m, {"reflectance", "emission"});
+      if (const auto r = m_checker.member(m, "reflectance", true))
+        material.reflectance = m_spectra.read(*r, SpectrumRole::Reflectance)
+                                   .value_or(Spectrum::uniform(0.0));
+      if (const auto e = m_checker.member(m, "emission", false))
+        material.emission = m_spectra.read(*e, SpectrumRole::Emission);
+    }
+    scene.materials.push_back(std::move(material));
+  }
+}
+
+std::optional<int> SceneReader::material_ref(const JsonNode& node) {
+  if (!node->is_string()) {
+    m_checker.error(node.pointer, "must be a material name, got " + json_type_phrase(*node));
+    return std::nullopt;
+  }
+  const std::string name = node->get<std::string>();
+  const auto it = m_material_index.find(name);
+  if (it == m_material_index.end()) {
+    std::vector<std::string> names;
+    for (const auto& [n, i] : m_material_index) names.push_back(n);
+    m_checker.error(node.pointer, "unknown material \"" + name + "\"" + did_you_mean(name, names));
+    return std::nullopt;
+  }
+  m_material_used[it->second] = true;
+  return it->second;
+}
+
+std::vector<Surface> SceneReader::make_surfaces(const MeshingChoice& meshing) {
+  double total_area = 0.0;
+  for (const PendingSurface& p : m_pending) total_area += p.area_m2;
+  const bool by_count = meshing.options.patch_count > 0;
+  const double common_edge = by_count ? edge_for_patch_count(total_area, meshing.options.patch_count)
+                                      : meshing.patch_size_m;
+  std::vector<Surface> surfaces;
+  for (PendingSurface& p : m_pending) {
+    // Curved shapes need an edge even when input triangles are kept: a 32-gon per great circle.
+    double edge = p.patch_size_m > 0 ? p.patch_size_m : common_edge;
+    if (!(edge > 0.0)) edge = std::sqrt(p.area_m2) / 16.0;
+    const double stretch = p.transform.linear().colwise().norm().maxCoeff();
+    Surface surface;
+    surface.name = p.name;
+    surface.material = p.material;
+    surface.target_edge_m = p.patch_size_m > 0 ? p.patch_size_m : (by_count ? 0.0 : common_edge);
+    surface.mesh = p.make(edge / stretch);
+    transform_mesh(surface.mesh, p.transform);
+    surfaces.push_back(std::move(surface));
+  }
+  return surfaces;
+}
+
+// Refuse, before any triangle is made, a patch_size so small for the shapes' area that meshing
+// alone would exhaust memory (a 1 m sphere at 0.1 mm edges is 1.5e9 patches): the same limit as
+// "patch_count" allows. An equilateral triangle of edge e has area sqrt(3)/4 e^2.
+void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
+  if (meshing.options.patch_count > 0 && meshing.patch_size_m <= 0.0) {
+    bool own = false;
+    for (const PendingSurface& p : m_pending) own = own || p.patch_size_m > 0.0;
+    if (!own) return;  // patch_count sets the total itself
+  }
+  const double per_patch = std::sqrt(3.0) / 4.0;  // m^2 per patch of unit edge
+  double global_patches = 0.0, total = 0.0;
+  for (const PendingSurface& p : m_pending) {
+    if (p.patch_size_m > 0.0) {
+      const double n = p.area_m2 / (per_patch * p.patch_size_m * p.patch_size_m);
+      total += n;
+      if (n > m_limits.max_patch_count)
+        m_checker.error(pointer_append(p.pointer, "patch_size"),
+                        "patch_size " + format_number(p.patch_size_m) + " m would make about " +
+                            format_number(std::round(n)) + " patches of this shape (at most " +
+                            format_number(m_limits.max_patch_count) + "): raise it");
+    } else if (meshing.patch_size_m > 0.0) {
+      global_patches += p.area_m2 / (per_patch * meshing.patch_size_m * meshing.patch_size_m);
+    }
+  }
+  total += global_patches;
+  if (global_patches > m_limits.max_patch_count)
+    m_checker.error("/meshing/patch_size",
+                    "patch_size " + format_number(meshing.patch_size_m) + " m would make about " +
+                        format_number(std::round(global_patches)) + " patches (at most " +
+                        format_number(m_limits.max_patch_count) + "): raise it or use patch_count");
+  else if (total > m_limits.max_patch_count && !m_checker.diagnostics().has_errors())
+    m_checker.error("/meshing", "the shapes' patch sizes would make about " +
+                                    format_number(std::round(total)) + " patches (at most " +
+                                    format_number(m_limits.max_patch_count) + "): raise them");
+}
+
+void SceneReader::check_emitters(const Scene& scene) {
+  bool any_emitter = false;
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+    if (!m_material_used[i]) {
+      m_checker.warning(m_material_pointer[i],
+                        "material \"" + scene.materials[i].name + "\" is not used by any shape");
+      continue;
+    }
+    const auto& e = scene.materials[i].emission;
+    if (e && e->max_value() > 0.0) any_emitter = true;
+  }
+  if (!any_emitter && !m_checker.diagnostics().has_errors())
+    m_checker.warning("/materials", "no shape has an emitting material: the result will be black");
+}
+
+}  // namespace detail
+
+std::string fnv1a_hex(std::string_view bytes) {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a 64 offset basis and prime
+  for (unsigned char c : bytes) hash = (hash ^ c) * 0x100000001b3ULL;
+  std::ostringstream out;
+  out << std::hex;
+  out.width(16);
+  out.fill('0');
+  out << hash;
+  return out.str();
+}
+
+namespace {
+
+Scene load_text(std::string_view text, const std::string& display_name,
+                const std::filesystem::path& base_dir, Diagnostics& diagnostics,
+                const SceneLimits& limits, std::optional<MeshingOptions> meshing_override) {
+  Scene scene;
+  scene.source_file = display_name;
+  scene.source_hash = fnv1a_hex(text);
+  if (const auto root = parse_json_text(text, display_name, diagnostics)) {
+    detail::SceneReader reader(display_name, base_dir, diagnostics, limits, meshing_override);
+    reader.read(*root, scene);
+  }
+  if (diagnostics.has_errors()) throw InputError(diagnostics);
+  for (const Diagnostic& d : diagnostics.all())
+    if (d.severity == Diagnostic::Severity::Warning)
+      scene.warnings.push_back(d.format().substr(std::string("Warning: ").size()));
+  return scene;
+}
+
+Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
+                std::optional<MeshingOptions> meshing_override) {
+  const std::string name = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in || std::filesystem::is_directory(file)) {
+    diagnostics.error(name, "", "cannot open scene file");
+    throw InputError(diagnostics);
+  }
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return load_text(text, name, file.parent_path(), diagnostics, {}, meshing_override);
+}
+
+}  // namespace
+
+Scene load_scene_text(std::string_view text, const std::string& display_name,
+                      const std::filesystem::path& base_dir, Diagnostics& diagnostics,
+                      const SceneLimits& limits) {
+  return load_text(text, display_name, base_dir, diagnostics, limits, std::nullopt);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
+  return load_file(file, diagnostics, std::nullopt);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const MeshingOptions& meshing) {
+  return load_file(file, diagnostics, meshing);
+}
+
+}  // namespace relrad

@@ -1,0 +1,94 @@
+// relrad solve's accuracy options as a user runs them: link threshold and element subdivision.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
+
+#include "io/formats/solution/solution_file.hpp"
+#include "test_robust_support.hpp"
+
+namespace relrad {
+namespace {
+
+using robust::run_relrad;
+using robust::write_bytes;
+namespace fs = std::filesystem;
+
+// A box with a small lamp under its ceiling and a block on its floor: shadows for the element
+// criterion to find.
+constexpr const char* box_scene = R"({"format_version": 1, "wavelengths": {"bins": 4},
+  "meshing": {"patch_count": 400},
+  "materials": {"wall": {"reflectance": 0.6}, "lamp": {"reflectance": 0, "emission": 5}},
+  "shapes": [{"type": "box", "min": [0, 0, 0], "max": [1, 1, 1], "inward": true, "material": "wall"},
+             {"type": "box", "min": [0.3, 0, 0.3], "max": [0.6, 0.4, 0.6], "material": "wall"},
+             {"type": "rectangle", "corner": [0.4, 0.99, 0.4], "u": [0, 0, 0.2], "v": [0.2, 0, 0],
+              "material": "lamp"}]})";
+
+fs::path folder(const char* name) {
+  const fs::path dir = fs::temp_directory_path() / ("relrad_solve_cli_" + std::string(name) + "_" +
+                                                    std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(SolveCli, SubdivisionSplitsElementsAndRecordsTheirPatches) {
+  const fs::path dir = folder("refine");
+  write_bytes(dir / "box.json", box_scene);
+  const auto plain = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
+                                (dir / "plain.vtp").string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  const auto refined = run_relrad("solve " + (dir / "box.json").string() + " -o " +
+                                  (dir / "refined.vtp").string() +
+                                  " --refine-rounds 2 --refine-jump 0.05 --min-element 0.02");
+  ASSERT_EQ(refined.exit_code, 0) << refined.output;
+  EXPECT_NE(refined.output.find("subdivision rounds"), std::string::npos) << refined.output;
+  const Solution a = read_solution(dir / "plain.vtp"), b = read_solution(dir / "refined.vtp");
+  EXPECT_GT(b.scene.mesh.face_count(), a.scene.mesh.face_count());
+  EXPECT_NEAR(b.scene.mesh.total_area(), a.scene.mesh.total_area(), 1e-9);
+  int split = 0;
+  for (int f = 0; f < b.scene.mesh.face_count(); ++f) {
+    ASSERT_GE(b.scene.mesh.patch(f), 0);
+    ASSERT_LT(b.scene.mesh.patch(f), a.scene.mesh.face_count());
+    split += b.scene.mesh.patch(f) != f;
+  }
+  EXPECT_GT(split, 0);
+  fs::remove_all(dir);
+}
+
+TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
+  // 400 patches fit in 30 MB (links about 3 MB), and so does the first round (about 1,600
+  // elements, 13 MB); splitting nearly every element again makes about 6,600 by the second round,
+  // whose links (about 53 MB) do not: the solve stops there, with an error naming the round and
+  // the settings, and writes nothing.
+  const fs::path dir = folder("memory");
+  write_bytes(dir / "box.json", box_scene);
+  const auto run = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
+                                  (dir / "x.vtp").string() +
+                                  " --refine-rounds 5 --refine-jump 0.0001 --min-element 0.001",
+                              "RELRAD_MEMORY_LIMIT_MB=30");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("subdivision round"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("--max-elements"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir / "x.vtp"));
+  fs::remove_all(dir);
+}
+
+TEST(SolveCli, AccuracyOptionsOutOfRangeAreUsageErrors) {
+  const fs::path dir = folder("range");
+  write_bytes(dir / "box.json", box_scene);
+  for (const char* bad : {"--link-threshold 0", "--link-threshold 2", "--refine-rounds 9",
+                          "--refine-jump -1", "--min-element -0.1", "--max-elements 0"}) {
+    const auto run = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
+                                (dir / "x.vtp").string() + " " + bad);
+    EXPECT_EQ(run.exit_code, 2) << bad << "\n" << run.output;
+    EXPECT_FALSE(fs::exists(dir / "x.vtp")) << bad;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace relrad
