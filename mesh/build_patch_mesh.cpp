@@ -3,8 +3,11 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
 
+#include "mesh/contact_mesh.hpp"
+#include "mesh/grid_mesh.hpp"
 #include "mesh/mesh_cleanup.hpp"
 #include "mesh/patch_mesh.hpp"
 #include "mesh/remesh.hpp"
@@ -13,11 +16,47 @@ namespace relrad {
 
 namespace {
 
-/// One surface meshed at target (m; <= 0 keeps its triangles), creases split.
-TriMesh mesh_surface(const TriMesh& clean, double target, double sharp_angle_deg) {
+/// Grids above this many faces (2^26, about 10 GB of patch mesh and links) are left to CGAL,
+/// whose meshing the memory guard watches.
+constexpr long grid_face_cap = 1L << 26;
+
+/// One surface meshed at target (m; <= 0 keeps its triangles), creases split. A planar surface
+/// that others stand on is meshed along its contact lines (contact_mesh.hpp), so that no element
+/// straddles the line between lit floor and the dark under a block; surfaces made of
+/// quadrilaterals (rectangles, boxes, OBJ quads) become a structured grid (grid_mesh.hpp), in a
+/// small fraction of CGAL's time; the rest are remeshed isotropically by CGAL.
+TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& options,
+                     const std::vector<Segment>& contacts) {
+  const double sharp_angle_deg = options.sharp_angle_deg;
+  if (target > 0 && !contacts.empty())
+    if (std::optional<TriMesh> mesh = contact_mesh(clean, contacts, target, grid_face_cap))
+      return split_sharp_vertices(*mesh, sharp_angle_deg);
+  if (target > 0 && options.grid)
+    if (std::optional<TriMesh> grid = grid_mesh(clean, target, grid_face_cap))
+      return split_sharp_vertices(*grid, sharp_angle_deg);
   TriMesh mesh = clean;
   if (target > 0 && mesh.n_faces() > 0) remesh_isotropic(mesh, target, sharp_angle_deg);
   return split_sharp_vertices(mesh, sharp_angle_deg);
+}
+
+/// Per surface, its contact segments (contact_mesh.hpp) when options.contacts; the tolerance
+/// is 1e-5 of the scene's bounding-box diagonal (0.01 mm in a 1 m box).
+std::vector<std::vector<Segment>> all_contacts(const std::vector<TriMesh>& clean,
+                                               const MeshingOptions& options) {
+  std::vector<std::vector<Segment>> contacts(clean.size());
+  if (!options.contacts) return contacts;
+  Eigen::AlignedBox3d box;
+  for (const TriMesh& m : clean)
+    for (TriMesh::VertexHandle v : m.vertices()) {
+      const TriMesh::Point& p = m.point(v);
+      box.extend(Eigen::Vector3d(p[0], p[1], p[2]));
+    }
+  if (box.isEmpty()) return contacts;
+  const double tolerance = 1e-5 * box.diagonal().norm();
+  tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {
+    contacts[s] = contact_segments(clean, static_cast<int>(s), tolerance);
+  });
+  return contacts;
 }
 
 /// Edge-length statistics of the final mesh; the fraction near target counts only edges of
@@ -48,10 +87,11 @@ void edge_statistics(const PatchMesh& patches, const std::vector<double>& target
 
 /// Remesh the surfaces listed in automatic to one common edge so that, together with
 /// fixed_faces, the mesh has about patch_count faces. CGAL's count for a given edge is not
-/// predictable to better than ~10%, so the edge is rescaled by sqrt(count / wanted) and the
+/// predictable to better than ~10%, so the edge is rescaled by (count / wanted)^(1/p) and the
 /// surfaces remeshed again from their clean input; the closest result is kept.
 void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<int>& automatic,
                          int fixed_faces, const MeshingOptions& options,
+                         const std::vector<std::vector<Segment>>& contacts,
                          std::vector<TriMesh>& meshed, std::vector<double>& target,
                          MeshingReport& report) {
   const int wanted = std::max(options.patch_count - fixed_faces, 2 * static_cast<int>(automatic.size()));
@@ -66,20 +106,22 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
   // triangles at the target. Starting from that usually saves one of the passes below.
   constexpr double cgal_edge_ratio = 0.885;
   double edge = edge_for_patch_count(area, wanted) / cgal_edge_ratio;
-  int best_error = -1;
+  int best_error = -1, best_count = 0, last_count = 0;
+  double last_edge = 0.0;
   constexpr int max_passes = 4;
   for (int pass = 1; pass <= max_passes; ++pass) {
     std::vector<TriMesh> trial(automatic.size());
     // Surfaces are remeshed independently (each result depends only on its own input), so in
     // parallel: the same meshes for any thread count.
     tbb::parallel_for(std::size_t{0}, automatic.size(), [&](std::size_t k) {
-      trial[k] = mesh_surface(clean[automatic[k]], edge, options.sharp_angle_deg);
+      trial[k] = mesh_surface(clean[automatic[k]], edge, options, contacts[automatic[k]]);
     });
     int count = 0;
     for (const TriMesh& m : trial) count += static_cast<int>(m.n_faces());
     const int error = std::abs(count - wanted);
     if (best_error < 0 || error < best_error) {
       best_error = error;
+      best_count = count;
       for (std::size_t k = 0; k < automatic.size(); ++k) {
         meshed[automatic[k]] = std::move(trial[k]);
         target[automatic[k]] = edge;
@@ -89,8 +131,25 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
     }
     // 2% leaves margin inside the promised 5% for the faces of fixed surfaces.
     if (error <= 0.02 * wanted || count == 0) break;
-    edge *= std::sqrt(static_cast<double>(count) / wanted);
+    // count ~ k edge^-p: p = 2 for surfaces far larger than the edge, less where small ones are
+    // held at their minimum (two triangles per quad of a desk's edge), so p is fitted from the
+    // last two passes (within [0.3, 3]) rather than taken as 2.
+    double power = 2.0;
+    if (last_count > 0 && last_count != count && last_edge != edge)
+      power = std::clamp(-std::log(static_cast<double>(count) / last_count) / std::log(edge / last_edge),
+                         0.3, 3.0);
+    last_count = count;
+    last_edge = edge;
+    edge *= std::pow(static_cast<double>(count) / wanted, 1.0 / power);
   }
+  // Small polygons keep at least two triangles each and contact lines need theirs: a count
+  // below what they need cannot be met, and a user who asked for it should know.
+  if (best_error > 0.05 * wanted)
+    report.warnings.push_back("patch count " + std::to_string(options.patch_count) +
+                              " not reached: the closest mesh has " +
+                              std::to_string(best_count + fixed_faces) +
+                              " patches (small polygons keep two triangles each, contact lines "
+                              "need their own)");
 }
 
 }  // namespace
@@ -106,16 +165,19 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
     clean[i] = clean_surface(surfaces[i].mesh, surfaces[i].name, report);
     if (clean[i].n_faces() == 0)
       report.warnings.push_back("surface '" + surfaces[i].name + "' has no faces");
+  }
+  const std::vector<std::vector<Segment>> contacts = all_contacts(clean, options);
+  for (std::size_t i = 0; i < n; ++i) {
     if (surfaces[i].target_edge_m <= 0 && options.patch_count > 0) {
       automatic.push_back(static_cast<int>(i));
       continue;
     }
     target[i] = std::max(surfaces[i].target_edge_m, 0.0);
-    meshed[i] = mesh_surface(clean[i], target[i], options.sharp_angle_deg);
+    meshed[i] = mesh_surface(clean[i], target[i], options, contacts[i]);
     fixed_faces += static_cast<int>(meshed[i].n_faces());
   }
   if (!automatic.empty())
-    mesh_to_patch_count(clean, automatic, fixed_faces, options, meshed, target, report);
+    mesh_to_patch_count(clean, automatic, fixed_faces, options, contacts, meshed, target, report);
 
   PatchMesh patches;
   for (std::size_t i = 0; i < n; ++i)

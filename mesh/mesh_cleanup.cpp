@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <numeric>
 #include <set>
@@ -144,7 +145,17 @@ TriMesh clean_surface(const TriMesh& input, const std::string& surface_name,
 
 TriMesh split_sharp_vertices(const TriMesh& mesh, double sharp_angle_deg) {
   const double cos_sharp = std::cos(sharp_angle_deg * std::numbers::pi / 180.0);
-  // Corner 3 f + k is face f's k-th vertex; corners are merged across every non-sharp edge.
+  return split_vertices_along(mesh, [&](TriMesh::EdgeHandle e) {
+    const TriMesh::HalfedgeHandle h = mesh.halfedge_handle(e, 0);
+    const Eigen::Vector3d n0 = area_vector(face_points(mesh, mesh.face_handle(h))).normalized();
+    const Eigen::Vector3d n1 = area_vector(face_points(mesh, mesh.opposite_face_handle(h))).normalized();
+    return n0.dot(n1) < cos_sharp;
+  });
+}
+
+TriMesh split_vertices_along(const TriMesh& mesh,
+                             const std::function<bool(TriMesh::EdgeHandle)>& cut) {
+  // Corner 3 f + k is face f's k-th vertex; corners are merged across every edge not cut.
   const int corner_count = 3 * static_cast<int>(mesh.n_faces());
   std::vector<int> parent(corner_count);
   std::iota(parent.begin(), parent.end(), 0);
@@ -161,9 +172,7 @@ TriMesh split_sharp_vertices(const TriMesh& mesh, double sharp_angle_deg) {
     const TriMesh::HalfedgeHandle h = mesh.halfedge_handle(e, 0);
     const TriMesh::FaceHandle f0 = mesh.face_handle(h);
     const TriMesh::FaceHandle f1 = mesh.opposite_face_handle(h);
-    const Eigen::Vector3d n0 = area_vector(face_points(mesh, f0)).normalized();
-    const Eigen::Vector3d n1 = area_vector(face_points(mesh, f1)).normalized();
-    if (n0.dot(n1) < cos_sharp) continue;
+    if (cut(e)) continue;
     for (TriMesh::VertexHandle v : {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)}) {
       const int r0 = find_root(parent, corner(f0, v)), r1 = find_root(parent, corner(f1, v));
       parent[std::max(r0, r1)] = std::min(r0, r1);

@@ -1,6 +1,7 @@
 // Surface clean-up before remeshing and vertex splitting after it. Internal to mesh/.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "mesh/patch_mesh.hpp"
@@ -21,6 +22,11 @@ TriMesh clean_surface(const TriMesh& input, const std::string& surface_name,
 /// normals above sharp_angle_deg, degrees): faces share a vertex only if they are connected
 /// around it through non-sharp edges. Face order is kept.
 TriMesh split_sharp_vertices(const TriMesh& mesh, double sharp_angle_deg);
+
+/// The same with the edges to split along chosen by cut (called for interior edges only): the
+/// contact lines of contact_mesh.hpp, where the light is discontinuous.
+TriMesh split_vertices_along(const TriMesh& mesh,
+                             const std::function<bool(TriMesh::EdgeHandle)>& cut);
 
 /// Sum of the triangle areas of mesh, m^2.
 double mesh_area(const TriMesh& mesh);

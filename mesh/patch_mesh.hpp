@@ -38,10 +38,14 @@ struct MeshingReport {
 /// edge length chosen so that the whole mesh has patch_count faces within 5% (remeshing again
 /// from the input, at most 4 passes); 0 keeps such surfaces' input triangles. Edges whose
 /// faces' normals differ by more than sharp_angle_deg (degrees) are creases: kept by the
-/// remesher and split in the final mesh.
+/// remesher and split in the final mesh. grid: surfaces made of quadrilaterals get a structured
+/// grid (grid_mesh.hpp) instead of CGAL's isotropic remeshing. contacts: planar surfaces that
+/// others stand on are meshed along the contact lines (contact_mesh.hpp).
 struct MeshingOptions {
   int patch_count = 0;
   double sharp_angle_deg = 30.0;
+  bool grid = true;
+  bool contacts = true;
 };
 
 /// All surfaces as one triangle mesh. Per face: material, surface index, area (m^2), unit normal

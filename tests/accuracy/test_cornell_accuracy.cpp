@@ -85,12 +85,14 @@ fs::path reference_file() {
 // reshuffles the random streams moves the error like a new seed does); the reference's noise
 // enters as sqrt(e^2 + noise^2) - e, about 2e-5 at e ~ 0.05. A solver change that lowers an
 // error should lower its bound with it.
-// patch_count=1000: seed 1 0.1066, seeds 0.1061-0.1077.
-constexpr double element_error_bound = 0.111;
-// patch_count=1000,refine_rounds=2 (about 4,800 elements): element values seed 1 0.0463,
-// seeds 0.0463-0.0487; what view shows seed 1 0.0506, seeds 0.0506-0.0512.
-constexpr double refined_element_error_bound = 0.054;
-constexpr double refined_view_error_bound = 0.053;
+// Bound = seed 1's error + 3x the range. Measured with the base mesh of grids and contact lines
+// (mesh/grid_mesh.hpp, mesh/contact_mesh.hpp):
+// patch_count=1000: seed 1 0.1013, seeds 0.1011-0.1015.
+constexpr double element_error_bound = 0.103;
+// patch_count=1000,refine_rounds=2 (about 4,800 elements): element values seed 1 0.0356,
+// seeds 0.0353-0.0367; what view shows seed 1 0.0328, seeds 0.0323-0.0329.
+constexpr double refined_element_error_bound = 0.040;
+constexpr double refined_view_error_bound = 0.035;
 
 TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   const fs::path file = reference_file();

@@ -63,7 +63,10 @@ Key meshing_key(const char* name, const char* help, T MeshingOptions::*field) {
   return {name, help,
           [name, field](AccuracySetting& s, const std::string& v) {
             if (!s.meshing) s.meshing = MeshingOptions{};
-            (*s.meshing).*field = parse_value<T>(name, v);
+            if constexpr (std::is_same_v<T, bool>)
+              (*s.meshing).*field = parse_bool(name, v);
+            else
+              (*s.meshing).*field = parse_value<T>(name, v);
           },
           [] { return std::string("the scene's"); }};
 }
@@ -74,6 +77,10 @@ const std::vector<Key>& keys() {
                   &MeshingOptions::patch_count),
       meshing_key("sharp_angle_deg", "crease angle, degrees (replaces the scene's meshing)",
                   &MeshingOptions::sharp_angle_deg),
+      meshing_key("grid", "0/1: structured grids for quadrilateral surfaces, else CGAL remeshing",
+                  &MeshingOptions::grid),
+      meshing_key("contacts", "0/1: planar surfaces meshed along the lines where others stand on them",
+                  &MeshingOptions::contacts),
       solver_key("epsilon", "link refinement threshold (SolverOptions::refine_epsilon)",
                  &SolverOptions::refine_epsilon),
       solver_key("refine_epsilon", "the same as epsilon", &SolverOptions::refine_epsilon),

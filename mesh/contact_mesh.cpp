@@ -1,0 +1,228 @@
+// Contact lines and the constrained Delaunay meshing that follows them (see contact_mesh.hpp).
+// The only translation unit instantiating CGAL's 2D mesher.
+#include "mesh/contact_mesh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+#include <utility>
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <Eigen/Geometry>
+
+#include "mesh/mesh_cleanup.hpp"
+
+namespace relrad {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Tds = CGAL::Triangulation_data_structure_2<CGAL::Triangulation_vertex_base_2<Kernel>,
+                                                 CGAL::Delaunay_mesh_face_base_2<Kernel>>;
+// Exact_predicates_tag: constraints may cross or overlap (a wall's foot along the boundary).
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
+using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
+
+/// Surfaces with more triangles than this are not contact-meshed: each mesh face is checked
+/// against every input triangle (holes must stay holes).
+constexpr int max_input_triangles = 64;
+
+Eigen::Vector3d at(const TriMesh& mesh, TriMesh::VertexHandle v) {
+  const TriMesh::Point& p = mesh.point(v);
+  return {p[0], p[1], p[2]};
+}
+
+/// A plane with a right-handed frame (e1 x e2 = normal), for 2D coordinates in m.
+struct PlaneFrame {
+  Eigen::Vector3d origin, e1, e2, normal;
+  Eigen::Vector2d to_2d(const Eigen::Vector3d& p) const { return {(p - origin).dot(e1), (p - origin).dot(e2)}; }
+  Eigen::Vector3d to_3d(double x, double y) const { return origin + x * e1 + y * e2; }
+  double height(const Eigen::Vector3d& p) const { return (p - origin).dot(normal); }
+};
+
+/// The plane of mesh when every face normal is within 3e-5 rad of the area-weighted mean and
+/// every vertex within tolerance_m of the plane.
+std::optional<PlaneFrame> plane_of(const TriMesh& mesh, double tolerance_m) {
+  if (mesh.n_faces() == 0) return std::nullopt;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> normals;
+  for (TriMesh::FaceHandle f : mesh.faces()) {
+    const auto [a, b, c] = face_points(mesh, f);
+    normals.push_back((b - a).cross(c - a));
+    sum += normals.back();
+  }
+  PlaneFrame plane;
+  plane.normal = sum.normalized();
+  for (const Eigen::Vector3d& n : normals)
+    if (!(n.normalized().dot(plane.normal) > 1.0 - 4.5e-10)) return std::nullopt;
+  plane.origin = at(mesh, *mesh.vertices_begin());
+  for (TriMesh::VertexHandle v : mesh.vertices())
+    if (!(std::abs(plane.height(at(mesh, v))) <= tolerance_m)) return std::nullopt;
+  const Eigen::Vector3d& n = plane.normal;
+  const Eigen::Vector3d axis = std::abs(n.x()) < 0.6 ? Eigen::Vector3d::UnitX()
+                               : std::abs(n.y()) < 0.6 ? Eigen::Vector3d::UnitY()
+                                                       : Eigen::Vector3d::UnitZ();
+  plane.e1 = n.cross(axis).normalized();
+  plane.e2 = n.cross(plane.e1);
+  return plane;
+}
+
+/// The triangles of mesh in the plane's 2D coordinates.
+std::vector<std::array<Eigen::Vector2d, 3>> triangles_2d(const TriMesh& mesh, const PlaneFrame& plane) {
+  std::vector<std::array<Eigen::Vector2d, 3>> out;
+  for (TriMesh::FaceHandle f : mesh.faces()) {
+    std::array<Eigen::Vector2d, 3> t;
+    int k = 0;
+    for (TriMesh::VertexHandle v : mesh.fv_range(f)) t[k++] = plane.to_2d(at(mesh, v));
+    out.push_back(t);
+  }
+  return out;
+}
+
+/// Distance (m) from p to the triangle's interior in 2D: 0 inside or on it.
+double distance_to_triangle(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& t) {
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  const double orientation = cross(t[1] - t[0], t[2] - t[0]);
+  double worst = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2d a = t[k], b = t[(k + 1) % 3];
+    const double length = (b - a).norm();
+    if (length == 0.0) continue;
+    // Signed distance outside edge a->b (positive outside for either orientation).
+    const double outside = -cross(b - a, p - a) / length * (orientation >= 0 ? 1.0 : -1.0);
+    worst = std::max(worst, outside);
+  }
+  return worst;
+}
+
+/// True when segment (p, q) (2D) lies along a boundary edge of mesh, within tolerance_m.
+bool on_boundary(const TriMesh& mesh, const PlaneFrame& plane, const Eigen::Vector2d& p,
+                 const Eigen::Vector2d& q, double tolerance_m) {
+  for (TriMesh::HalfedgeHandle h : mesh.halfedges()) {
+    if (!mesh.is_boundary(h)) continue;
+    const Eigen::Vector2d a = plane.to_2d(at(mesh, mesh.from_vertex_handle(h)));
+    const Eigen::Vector2d b = plane.to_2d(at(mesh, mesh.to_vertex_handle(h)));
+    const Eigen::Vector2d d = b - a;
+    const double length = d.norm();
+    if (length == 0.0) continue;
+    auto off_line = [&](const Eigen::Vector2d& x) { return std::abs(d.x() * (x - a).y() - d.y() * (x - a).x()) / length; };
+    const double mid = ((p + q) / 2 - a).dot(d) / (length * length);
+    if (off_line(p) <= tolerance_m && off_line(q) <= tolerance_m && mid >= 0.0 && mid <= 1.0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m) {
+  const TriMesh& surface = clean[s];
+  if (surface.n_faces() == 0 || surface.n_faces() > max_input_triangles) return {};
+  const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
+  if (!plane) return {};
+  const auto triangles = triangles_2d(surface, *plane);
+  auto inside = [&](const Eigen::Vector2d& p) {
+    return std::any_of(triangles.begin(), triangles.end(),
+                       [&](const auto& t) { return distance_to_triangle(p, t) <= tolerance_m; });
+  };
+  const double cos_leave = std::cos(8.0 * std::numbers::pi / 180.0);
+  std::vector<Segment> segments;
+  for (std::size_t t = 0; t < clean.size(); ++t) {
+    if (static_cast<int>(t) == s) continue;
+    const TriMesh& other = clean[t];
+    for (TriMesh::EdgeHandle e : other.edges()) {
+      const TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
+      const Eigen::Vector3d p = at(other, other.from_vertex_handle(h)), q = at(other, other.to_vertex_handle(h));
+      if (!(std::abs(plane->height(p)) <= tolerance_m && std::abs(plane->height(q)) <= tolerance_m)) continue;
+      if ((p - q).norm() <= tolerance_m) continue;
+      bool leaves = false;
+      for (TriMesh::HalfedgeHandle side : {h, other.opposite_halfedge_handle(h)}) {
+        const TriMesh::FaceHandle f = other.face_handle(side);
+        if (!f.is_valid()) continue;
+        const auto [a, b, c] = face_points(other, f);
+        const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+        if (std::abs(n.dot(plane->normal)) < cos_leave) leaves = true;
+      }
+      if (!leaves) continue;
+      const Eigen::Vector2d p2 = plane->to_2d(p), q2 = plane->to_2d(q);
+      if (!inside(p2) || !inside(q2) || on_boundary(surface, *plane, p2, q2, tolerance_m)) continue;
+      segments.push_back({p, q});
+    }
+  }
+  return segments;
+}
+
+std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segment>& segments,
+                                    double target_edge_m, long max_faces) {
+  if (!(target_edge_m > 0) || clean.n_faces() == 0 || clean.n_faces() > max_input_triangles)
+    return std::nullopt;
+  // Planarity to 1e-9 of the surface's size: the caller found the contacts with a tolerance.
+  double size = 0.0;
+  for (TriMesh::EdgeHandle e : clean.edges()) size = std::max(size, clean.calc_edge_length(e));
+  const std::optional<PlaneFrame> plane = plane_of(clean, 1e-6 * size);
+  if (!plane) return std::nullopt;
+  double area = 0.0;
+  const auto triangles = triangles_2d(clean, *plane);
+  for (const auto& t : triangles) {
+    const Eigen::Vector2d u = t[1] - t[0], v = t[2] - t[0];
+    area += std::abs(u.x() * v.y() - u.y() * v.x()) / 2;
+  }
+  // CGAL's mesher at size bound S leaves edges of about 0.6 S: some 3 A / S^2 faces.
+  if (3.0 * area / (target_edge_m * target_edge_m) > static_cast<double>(max_faces)) return std::nullopt;
+
+  Cdt cdt;
+  auto point = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector2d x = plane->to_2d(p);
+    return Kernel::Point_2(x.x(), x.y());
+  };
+  for (TriMesh::HalfedgeHandle h : clean.halfedges())
+    if (clean.is_boundary(h))
+      cdt.insert_constraint(point(at(clean, clean.from_vertex_handle(h))),
+                            point(at(clean, clean.to_vertex_handle(h))));
+  for (const Segment& s : segments) cdt.insert_constraint(point(s[0]), point(s[1]));
+  CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, target_edge_m));
+
+  TriMesh mesh;
+  std::map<Cdt::Vertex_handle, TriMesh::VertexHandle> vertex_of;
+  std::set<std::pair<int, int>> constrained;  // constrained CDT edges, as mesh vertex indices
+  auto vertex = [&](Cdt::Vertex_handle v) {
+    auto [it, added] = vertex_of.try_emplace(v);
+    if (added) {
+      const Eigen::Vector3d p = plane->to_3d(v->point().x(), v->point().y());
+      it->second = mesh.add_vertex({p.x(), p.y(), p.z()});
+    }
+    return it->second;
+  };
+  for (Cdt::Face_handle f : cdt.finite_face_handles()) {
+    if (!f->is_in_domain()) continue;
+    const Kernel::Point_2 c = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+    const Eigen::Vector2d centre(c.x(), c.y());
+    // Holes of the input (enclosed by its boundary, so "in domain" for CGAL) stay holes.
+    if (std::none_of(triangles.begin(), triangles.end(),
+                     [&](const auto& t) { return distance_to_triangle(centre, t) <= 1e-9 * size; }))
+      continue;
+    // CGAL's faces are counter-clockwise in (e1, e2), i.e. about the normal: clean's orientation.
+    if (!mesh.add_face(vertex(f->vertex(0)), vertex(f->vertex(1)), vertex(f->vertex(2))).is_valid())
+      return std::nullopt;
+    if (static_cast<long>(mesh.n_faces()) > max_faces) return std::nullopt;
+    for (int i = 0; i < 3; ++i)
+      if (f->is_constrained(i))
+        constrained.insert(std::minmax(vertex(f->vertex(Cdt::cw(i))).idx(),
+                                       vertex(f->vertex(Cdt::ccw(i))).idx()));
+  }
+  // Interior constrained edges are contact lines: split the vertices along them, so that the
+  // vertex values (what view interpolates) do not blur the dark under a block into the lit
+  // floor beside it. The boundary's constraints are border edges, never cut.
+  return split_vertices_along(mesh, [&](TriMesh::EdgeHandle e) {
+    const TriMesh::HalfedgeHandle h = mesh.halfedge_handle(e, 0);
+    return constrained.count(std::minmax(mesh.from_vertex_handle(h).idx(),
+                                         mesh.to_vertex_handle(h).idx())) > 0;
+  });
+}
+
+}  // namespace relrad

@@ -1,0 +1,33 @@
+// Contact lines: where one surface rests on another (a block on the floor), the light changes
+// from full to none across a line that no uniform mesh follows. Internal to mesh/.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mesh/tri_mesh.hpp"
+
+namespace relrad {
+
+/// A straight segment in the scene frame, m.
+using Segment = std::array<Eigen::Vector3d, 2>;
+
+/// The contact segments of surface `s` among the clean surfaces: edges of other surfaces that lie
+/// in s's plane (both ends within tolerance_m of it), inside s (both ends on one of its
+/// triangles, within tolerance_m) and next to a face of theirs that leaves the plane (more than
+/// 8 degrees from it: a block side standing on the floor, not a rug lying on it). Empty when s
+/// is not planar (normals within 1e-6 rad and vertices within tolerance_m of one plane).
+std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m);
+
+/// Surface clean (planar) meshed by CGAL's 2D constrained Delaunay mesher with its boundary and
+/// the segments as constraints: no triangle crosses a contact line. Triangles have no angle
+/// below 20.7 degrees (CGAL's shape bound 0.125) and edges up to target_edge_m (m). nullopt when
+/// clean is not planar, target_edge_m <= 0, or the mesh would exceed max_faces faces. Face
+/// orientation is clean's.
+std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segment>& segments,
+                                    double target_edge_m, long max_faces);
+
+}  // namespace relrad

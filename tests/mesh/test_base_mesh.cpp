@@ -1,0 +1,166 @@
+// The cheap base mesh: structured grids for quadrilateral surfaces (mesh/grid_mesh.hpp) and the
+// constrained meshing of contact lines (mesh/contact_mesh.hpp). Tolerances: 1e-12 relative for
+// areas and positions is double-precision round-off over a few hundred operations.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <Eigen/Geometry>
+
+#include "mesh/contact_mesh.hpp"
+#include "mesh/grid_mesh.hpp"
+#include "mesh/mesh_cleanup.hpp"
+
+namespace relrad {
+namespace {
+
+using V = Eigen::Vector3d;
+
+TriMesh::VertexHandle add(TriMesh& m, const V& p) { return m.add_vertex({p.x(), p.y(), p.z()}); }
+
+/// Quad a, b, c, d (counter-clockwise about the normal) as two triangles along a-c.
+void add_quad(TriMesh& m, const V& a, const V& b, const V& c, const V& d) {
+  const auto va = add(m, a), vb = add(m, b), vc = add(m, c), vd = add(m, d);
+  m.add_face(va, vb, vc);
+  m.add_face(va, vc, vd);
+}
+
+TriMesh welded(const TriMesh& m) {
+  MeshingReport report;
+  return clean_surface(m, "test", report);
+}
+
+/// Length of the edges used by one face only; EXPECTs no edge used by three or more.
+double boundary_length(const TriMesh& m) {
+  std::map<std::pair<int, int>, int> uses;
+  for (TriMesh::FaceHandle f : m.faces()) {
+    std::vector<int> v;
+    for (TriMesh::VertexHandle h : m.fv_range(f)) v.push_back(h.idx());
+    for (int k = 0; k < 3; ++k) ++uses[std::minmax(v[k], v[(k + 1) % 3])];
+  }
+  double length = 0.0;
+  for (const auto& [e, n] : uses) {
+    EXPECT_LE(n, 2);
+    if (n == 1) length += (m.point(TriMesh::VertexHandle(e.first)) - m.point(TriMesh::VertexHandle(e.second))).norm();
+  }
+  return length;
+}
+
+V normal_of(const TriMesh& m, TriMesh::FaceHandle f) {
+  const auto [a, b, c] = face_points(m, f);
+  return (b - a).cross(c - a).normalized();
+}
+
+TEST(GridMesh, RectangleBecomesSquareCellsWithItsAreaAndOrientation) {
+  TriMesh quad;
+  add_quad(quad, {0, 0, 0}, {1, 0, 0}, {1, 0.5, 0}, {0, 0.5, 0});
+  const auto grid = grid_mesh(quad, 0.1, 1000000);
+  ASSERT_TRUE(grid);
+  EXPECT_EQ(grid->n_faces(), 2u * 10 * 5);
+  EXPECT_EQ(grid_face_count(quad, 0.1), 100);
+  EXPECT_NEAR(mesh_area(*grid), 0.5, 1e-12);
+  EXPECT_NEAR(boundary_length(*grid), 3.0, 1e-12);
+  for (TriMesh::FaceHandle f : grid->faces()) EXPECT_GT(normal_of(*grid, f).z(), 1.0 - 1e-12);
+  for (TriMesh::EdgeHandle e : grid->edges())
+    EXPECT_LE(grid->calc_edge_length(e), 0.1 * std::sqrt(2.0) * (1 + 1e-12));
+  EXPECT_FALSE(grid_mesh(quad, 0.1, 99)) << "over the face cap";
+}
+
+TEST(GridMesh, QuadsSharingASideStayConforming) {
+  // An L of three unit squares: the shared sides link the divisions of all three.
+  TriMesh l;
+  add_quad(l, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+  add_quad(l, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0});
+  add_quad(l, {0, 1, 0}, {1, 1, 0}, {1, 2, 0}, {0, 2, 0});
+  const auto grid = grid_mesh(welded(l), 0.3, 1000000);
+  ASSERT_TRUE(grid);
+  EXPECT_NEAR(mesh_area(*grid), 3.0, 1e-12);
+  // A hanging vertex would leave the split side's pieces as boundary edges: only the outline.
+  EXPECT_NEAR(boundary_length(*grid), 8.0, 1e-12);
+}
+
+TEST(GridMesh, BentQuadKeepsItsTwoTriangles) {
+  // 3 mm out of plane over 0.5 m, like the official Cornell box's red wall.
+  const V a{0, 0, 0}, b{0.5, 0, 0.003}, c{0.5, 0.5, 0}, d{0, 0.5, 0};
+  TriMesh quad;
+  add_quad(quad, a, b, c, d);
+  const auto grid = grid_mesh(quad, 0.05, 1000000);
+  ASSERT_TRUE(grid);
+  const V n1 = (b - a).cross(c - a).normalized(), n2 = (c - a).cross(d - a).normalized();
+  for (TriMesh::VertexHandle v : grid->vertices()) {
+    const TriMesh::Point& p = grid->point(v);
+    const V x(p[0], p[1], p[2]);
+    EXPECT_LT(std::min(std::abs((x - a).dot(n1)), std::abs((x - a).dot(n2))), 1e-12);
+  }
+  EXPECT_NEAR(mesh_area(*grid), mesh_area(quad), 1e-12);
+}
+
+TEST(GridMesh, LeavesOtherShapesToCgal) {
+  TriMesh triangle;
+  triangle.add_face(add(triangle, {0, 0, 0}), add(triangle, {1, 0, 0}), add(triangle, {0, 1, 0}));
+  EXPECT_FALSE(grid_mesh(triangle, 0.1, 1000000));
+  EXPECT_EQ(grid_face_count(triangle, 0.1), -1);
+  TriMesh trapezoid;  // opposite sides 1 m and 0.3 m: cells would be 3x thinner on one side
+  add_quad(trapezoid, {0, 0, 0}, {1, 0, 0}, {0.65, 1, 0}, {0.35, 1, 0});
+  EXPECT_FALSE(grid_mesh(trapezoid, 0.1, 1000000));
+  TriMesh folded;  // 90 degrees between the two triangles: not one quad
+  add_quad(folded, {0, 0, 0}, {1, 0, 0}, {1, 1, 1}, {0, 1, 0});
+  EXPECT_FALSE(grid_mesh(folded, 0.1, 1000000));
+}
+
+/// A 2 m floor (y = 0, facing up), an open-bottomed 0.4 m box standing on it, and a wall along
+/// the floor's side (not a contact: its foot is the floor's boundary).
+std::vector<TriMesh> room() {
+  TriMesh floor, box, wall;
+  add_quad(floor, {0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0});
+  const double x0 = 0.6, x1 = 1.0, z0 = 0.7, z1 = 1.1, h = 0.4;
+  add_quad(box, {x0, 0, z0}, {x1, 0, z0}, {x1, h, z0}, {x0, h, z0});
+  add_quad(box, {x1, 0, z0}, {x1, 0, z1}, {x1, h, z1}, {x1, h, z0});
+  add_quad(box, {x1, 0, z1}, {x0, 0, z1}, {x0, h, z1}, {x1, h, z1});
+  add_quad(box, {x0, 0, z1}, {x0, 0, z0}, {x0, h, z0}, {x0, h, z1});
+  add_quad(box, {x0, h, z0}, {x1, h, z0}, {x1, h, z1}, {x0, h, z1});
+  add_quad(wall, {0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0});
+  return {welded(floor), welded(box), welded(wall)};
+}
+
+TEST(ContactMesh, FindsTheFootprintOfABlockNotTheFootOfAWall) {
+  const std::vector<TriMesh> surfaces = room();
+  const std::vector<Segment> floor = contact_segments(surfaces, 0, 1e-6);
+  ASSERT_EQ(floor.size(), 4u);
+  for (const Segment& s : floor) {
+    EXPECT_EQ(s[0].y(), 0.0);
+    EXPECT_NEAR((s[0] - s[1]).norm(), 0.4, 1e-12);
+  }
+  EXPECT_TRUE(contact_segments(surfaces, 1, 1e-6).empty()) << "the box is not planar";
+  EXPECT_TRUE(contact_segments(surfaces, 2, 1e-6).empty()) << "nothing stands on the wall";
+  TriMesh rug;  // lying on the floor, not standing on it
+  add_quad(rug, {0.2, 0, 0.2}, {0.2, 0, 0.5}, {0.5, 0, 0.5}, {0.5, 0, 0.2});
+  EXPECT_TRUE(contact_segments({surfaces[0], welded(rug)}, 0, 1e-6).empty());
+}
+
+TEST(ContactMesh, NoElementCrossesTheFootprintAndNoVertexIsShared) {
+  const std::vector<TriMesh> surfaces = room();
+  const auto mesh = contact_mesh(surfaces[0], contact_segments(surfaces, 0, 1e-6), 0.1, 1000000);
+  ASSERT_TRUE(mesh);
+  EXPECT_NEAR(mesh_area(*mesh), 4.0, 1e-12);
+  auto under = [](const V& p) { return p.x() > 0.6 && p.x() < 1.0 && p.z() > 0.7 && p.z() < 1.1; };
+  std::map<int, int> side_of_vertex;  // 1 under the box, 0 outside
+  double under_area = 0.0;
+  for (TriMesh::FaceHandle f : mesh->faces()) {
+    const auto p = face_points(*mesh, f);
+    const int side = under((p[0] + p[1] + p[2]) / 3) ? 1 : 0;
+    if (side) under_area += 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+    EXPECT_GT(normal_of(*mesh, f).y(), 1.0 - 1e-12) << "orientation kept";
+    for (TriMesh::VertexHandle v : mesh->fv_range(f)) {
+      const auto [it, added] = side_of_vertex.emplace(v.idx(), side);
+      EXPECT_EQ(it->second, side) << "a vertex shared across the contact line";
+    }
+  }
+  EXPECT_NEAR(under_area, 0.16, 1e-12) << "the footprint is a union of whole elements";
+  for (TriMesh::EdgeHandle e : mesh->edges()) EXPECT_LE(mesh->calc_edge_length(e), 0.1 * (1 + 1e-9));
+}
+
+}  // namespace
+}  // namespace relrad
