@@ -53,6 +53,25 @@ endforeach()
 file(CONFIGURE OUTPUT ${CIE_INC} CONTENT "${cie_body}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CIE_CSV})
 
+# The browser viewer (view/web/: HTML and plain WebGL2 JavaScript, no third-party code) is
+# compiled in as byte arrays, so `relrad export` writes it without the source tree.
+set(WEB_FILES index.html viewer.js colour.js colour_check.html)
+set(WEB_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.inc)
+set(web_arrays "")
+set(web_table "")
+set(web_index 0)
+foreach(name IN LISTS WEB_FILES)
+  set(web_file ${CMAKE_CURRENT_SOURCE_DIR}/view/web/${name})
+  file(READ ${web_file} web_hex HEX)
+  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," web_hex "${web_hex}")
+  string(APPEND web_arrays "const unsigned char web_asset_${web_index}[] = {${web_hex}};\n")
+  string(APPEND web_table "  {\"${name}\", web_asset_${web_index}},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${web_file})
+  math(EXPR web_index "${web_index} + 1")
+endforeach()
+file(CONFIGURE OUTPUT ${WEB_INC}
+     CONTENT "${web_arrays}const WebAsset assets[] = {\n${web_table}};\n")
+
 # A library is every *.cpp under its folder, subfolders included (io/ groups its code by role:
 # cli/, formats/<format>/, guards/); io/cli/main/ holds the executable's main, not library code.
 function(relrad_library name)

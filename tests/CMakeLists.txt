@@ -18,8 +18,13 @@ function(relrad_test_suite folder library)
   if(folder STREQUAL "io")
     add_dependencies(test_${folder} relrad)
   endif()
+  # An optional third argument labels the suite's tests (ctest -L / -LE).
+  set(properties TIMEOUT 600)
+  if(ARGC GREATER 2)
+    list(APPEND properties LABELS ${ARGV2})
+  endif()
   gtest_discover_tests(test_${folder} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 relrad_test_suite(mesh relrad_mesh)
@@ -53,3 +58,10 @@ foreach(src IN LISTS bench_sources)
   target_compile_definitions(${name} PRIVATE RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 target_sources(make_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/reference_tracer.cpp)
+
+# Browser tests (tests/web/): the exported viewer in headless Chromium with software WebGL2.
+# Labelled "browser"; they need Debian's chromium (.ci/run installs it) and fail without it.
+relrad_test_suite(web relrad_io browser)
+if(TARGET test_web)
+  add_dependencies(test_web relrad)
+endif()

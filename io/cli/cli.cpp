@@ -33,6 +33,8 @@ int run_cli(int argc, char** argv) {
   add("probe", "Trace one viewing direction and print what the observer measures (JSON)",
       add_probe_command);
   add("fly", "Render a fly-through along an observer worldline (frames, fields, logs)", add_fly_command);
+  add("export", "Write the interactive browser viewer (DIR/) or a glTF 2.0 binary (.glb)",
+      add_export_command);
 
   try {
     app.parse(argc, argv);

@@ -21,6 +21,7 @@ CommandAction add_solve_command(CLI::App& app);
 CommandAction add_view_command(CLI::App& app);
 CommandAction add_probe_command(CLI::App& app);
 CommandAction add_fly_command(CLI::App& app);
+CommandAction add_export_command(CLI::App& app);
 
 /// Run the whole CLI on argv; returns the process exit code. Never throws.
 int run_cli(int argc, char** argv);

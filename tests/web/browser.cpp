@@ -1,0 +1,162 @@
+#include "browser.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <OpenImageIO/imageio.h>
+
+namespace relrad::web_test {
+
+CommandRun run(const std::string& command) {
+  CommandRun r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  char buffer[65536];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.out.append(buffer, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string chromium() {
+  const char* env = std::getenv("RELRAD_CHROMIUM");
+  const std::string binary = env && *env ? env : "chromium";
+  return run(binary + " --version").exit_code == 0 ? binary : std::string();
+}
+
+nlohmann::json open_page(const std::string& url, int width, int height,
+                         const std::filesystem::path& screenshot) {
+  const std::string binary = chromium();
+  if (binary.empty()) {
+    ADD_FAILURE() << "headless Chromium is needed for the browser tests: apt-get install chromium "
+                     "(or set RELRAD_CHROMIUM); run ctest -LE browser to leave them out";
+    return nullptr;
+  }
+  // Software WebGL2 through ANGLE's SwiftShader backend; no sandbox (CI runs as root); a
+  // generous virtual-time budget lets the page finish before the DOM is dumped.
+  std::ostringstream cmd;
+  cmd << binary << " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
+      << " --no-first-run --disable-extensions --disable-background-networking"
+      << " --disable-component-update --disable-sync --force-device-scale-factor=1 --hide-scrollbars"
+      << " --window-size=" << width << "," << height << " --virtual-time-budget=60000"
+      << (screenshot.empty() ? "" : " --screenshot=" + screenshot.string()) << " --dump-dom '" << url
+      << "' 2>/dev/null";
+  const CommandRun r = run(cmd.str());
+  const std::string open = "<pre id=\"relrad-dump\">";
+  const size_t begin = r.out.find(open);
+  const size_t end = r.out.find("</pre>", begin == std::string::npos ? 0 : begin);
+  if (r.exit_code != 0 || begin == std::string::npos || end == std::string::npos) {
+    ADD_FAILURE() << "Chromium did not produce the viewer's dump for " << url << " (exit "
+                  << r.exit_code << "):\n" << r.out.substr(0, 4000);
+    return nullptr;
+  }
+  return nlohmann::json::parse(r.out.substr(begin + open.size(), end - begin - open.size()));
+}
+
+XyzImage read_exr_xyz(const std::filesystem::path& file) {
+  XyzImage image;
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) {
+    ADD_FAILURE() << "cannot open " << file;
+    return image;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  image.width = spec.width;
+  image.height = spec.height;
+  std::vector<float> all(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data());
+  auto channel = [&](const char* name) {
+    for (int c = 0; c < spec.nchannels; ++c)
+      if (spec.channelnames[c] == name) return c;
+    ADD_FAILURE() << file << " has no channel " << name;
+    return 0;
+  };
+  const int cx = channel("X"), cy = channel("Y"), cz = channel("Z");
+  for (size_t p = 0; p < all.size() / spec.nchannels; ++p) {
+    image.x.push_back(all[p * spec.nchannels + cx]);
+    image.y.push_back(all[p * spec.nchannels + cy]);
+    image.z.push_back(all[p * spec.nchannels + cz]);
+  }
+  return image;
+}
+
+std::vector<unsigned char> read_png_rgb(const std::filesystem::path& file, int& width, int& height) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) {
+    ADD_FAILURE() << "cannot open " << file;
+    return {};
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  width = spec.width;
+  height = spec.height;
+  std::vector<unsigned char> all(static_cast<size_t>(width) * height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, all.data());
+  std::vector<unsigned char> rgb;
+  for (size_t p = 0; p < all.size() / spec.nchannels; ++p)
+    for (int c = 0; c < 3; ++c) rgb.push_back(all[p * spec.nchannels + c]);
+  return rgb;
+}
+
+std::vector<char> away_from_silhouettes(const std::vector<float>& region, int w, int h, int radius) {
+  std::vector<char> mask(static_cast<size_t>(w) * h, 0);
+  for (int y = radius; y < h - radius; ++y)
+    for (int x = radius; x < w - radius; ++x) {
+      const float r = region[static_cast<size_t>(y) * w + x];
+      bool same = true;
+      for (int dy = -radius; dy <= radius && same; ++dy)
+        for (int dx = -radius; dx <= radius && same; ++dx)
+          same = region[static_cast<size_t>(y + dy) * w + x + dx] == r;
+      mask[static_cast<size_t>(y) * w + x] = same;
+    }
+  return mask;
+}
+
+Agreement compare_xyz(const XyzImage& a, const XyzImage& b, const std::vector<char>& mask,
+                      std::vector<unsigned char>* failures) {
+  Agreement g;
+  if (failures) failures->assign(mask.size(), 0);
+  for (size_t p = 0; p < mask.size(); ++p) {
+    if (!mask[p]) continue;
+    ++g.compared;
+    const bool lum = std::fabs(a.y[p] - b.y[p]) <= 0.02 * std::fabs(b.y[p]);
+    const double sa = a.x[p] + a.y[p] + a.z[p], sb = b.x[p] + b.y[p] + b.z[p];
+    bool chroma = true;
+    if (sa > 0.0 && sb > 0.0)
+      chroma = std::fabs(a.x[p] / sa - b.x[p] / sb) <= 0.01 && std::fabs(a.y[p] / sa - b.y[p] / sb) <= 0.01;
+    g.luminance_ok += lum;
+    g.chromaticity_ok += chroma;
+    g.both_ok += lum && chroma;
+    if (failures) (*failures)[p] = static_cast<unsigned char>((lum ? 0 : 1) + (chroma ? 0 : 2));
+  }
+  return g;
+}
+
+void write_failure_map(const std::filesystem::path& png, const std::vector<unsigned char>& failures,
+                       const std::vector<char>& mask, int width, int height) {
+  std::vector<unsigned char> rgb;
+  for (size_t p = 0; p < mask.size(); ++p) {
+    const unsigned char f = failures[p];
+    const bool lum = f & 1, chroma = f & 2;
+    rgb.push_back(!mask[p] ? 96 : lum ? 255 : 0);
+    rgb.push_back(!mask[p] ? 96 : 0);
+    rgb.push_back(!mask[p] ? 96 : chroma ? 255 : 0);
+  }
+  auto out = OIIO::ImageOutput::create(png.string());
+  if (!out || !out->open(png.string(), OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8))) return;
+  out->write_image(OIIO::TypeDesc::UINT8, rgb.data());
+  out->close();
+}
+
+std::string Agreement::summary() const {
+  std::ostringstream s;
+  s << both_ok << " of " << compared << " pixels away from silhouettes agree ("
+    << 100.0 * fraction() << "%; luminance within 2%: " << luminance_ok
+    << ", xy within 0.01: " << chromaticity_ok << ")";
+  return s.str();
+}
+
+}  // namespace relrad::web_test

@@ -1,0 +1,660 @@
+// relrad web viewer: what an observer moving through a relrad solution sees, per pixel with the
+// physics of `relrad view` (view/renderer.cpp). Plain WebGL2, no dependencies.
+//
+// Per frame: (1) a visibility cube map at the observer's event, in the scene frame S: each texel
+// holds the id of the triangle seen along its direction (only redrawn when the position moves;
+// the scene is static, so the picture of S seen from a point is the same at every time and for
+// every velocity). (2) One full-screen pass: pixel -> S' viewing direction -> inverse aberration
+// -> S direction -> cube-map texel -> that triangle, intersected exactly along the S direction
+// (exact barycentrics) -> the vertices' binned radiance -> XYZ at the pixel's D (colour.js) ->
+// tone mapping. The cube map decides only which triangle a pixel sees, so its resolution matters
+// only at silhouettes.
+'use strict';
+
+/* global RELRAD_COLOUR_GLSL, RELRAD_MODES */
+
+let relradSceneData = null;
+// Called by scene.js: the container of io/formats/web/web_scene.hpp, base64.
+function relradScene(base64) { relradSceneData = base64; }
+
+const TEX_WIDTH = 2048;  // texture rows for long arrays (WebGL2 guarantees at least 2048)
+
+function decodeScene(base64) {
+  const text = atob(base64);
+  const bytes = new Uint8Array(text.length);
+  for (let i = 0; i < text.length; ++i) bytes[i] = text.charCodeAt(i);
+  const magic = String.fromCharCode(...bytes.subarray(0, 8));
+  if (magic !== 'RELRADW1') throw new Error('scene.js is not a relrad web scene');
+  const view = new DataView(bytes.buffer);
+  const length = view.getUint32(8, true);
+  const header = JSON.parse(new TextDecoder().decode(bytes.subarray(12, 12 + length)));
+  if (header.format_version !== 1) throw new Error('unsupported scene format ' + header.format_version);
+  const base = 12 + length;
+  const arrays = {};
+  for (const [name, a] of Object.entries(header.arrays)) {
+    const Type = a.type === 'float32' ? Float32Array : Uint32Array;
+    arrays[name] = new Type(bytes.buffer, base + a.offset, a.count);
+  }
+  return {header, arrays};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Vectors (plain arrays of 3 numbers).
+const V = {
+  add: (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]],
+  sub: (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]],
+  scale: (a, s) => [a[0] * s, a[1] * s, a[2] * s],
+  dot: (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2],
+  cross: (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
+  norm: (a) => Math.hypot(a[0], a[1], a[2]),
+  unit: (a) => V.scale(a, 1 / V.norm(a)),
+};
+
+// The observer's camera in S' (view/camera.cpp): orthonormal forward, right = forward x up, up.
+function cameraBasis(forward, upHint) {
+  const f = V.unit(forward);
+  const up = V.unit(V.sub(upHint, V.scale(f, V.dot(upHint, f))));
+  return {forward: f, right: V.cross(f, up), up};
+}
+
+// Boost constants of view/aberration.cpp for velocity beta (units of c).
+function boost(beta) {
+  const speed = V.norm(beta);
+  const gamma = 1 / Math.sqrt(1 - speed * speed);
+  return {beta, speed, gamma, axis: speed > 0 ? V.scale(beta, 1 / speed) : [0, 0, 1],
+          gammaMinus1: speed * speed * gamma * gamma / (gamma + 1)};
+}
+// Viewing direction S' -> S (Aberration::view_to_scene).
+function viewToScene(b, d) {
+  if (b.speed === 0) return d;
+  const k = V.scale(d, -1);
+  const p = V.add(k, V.scale(b.axis, b.gammaMinus1 * V.dot(k, b.axis) + b.gamma * b.speed));
+  return V.scale(V.unit(p), -1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// GL helpers.
+function compile(gl, vertexSource, fragmentSource) {
+  const program = gl.createProgram();
+  for (const [type, source] of [[gl.VERTEX_SHADER, vertexSource], [gl.FRAGMENT_SHADER, fragmentSource]]) {
+    const s = gl.createShader(type);
+    gl.shaderSource(s, source);
+    gl.compileShader(s);
+    if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error('shader: ' + gl.getShaderInfoLog(s));
+    gl.attachShader(program, s);
+  }
+  gl.linkProgram(program);
+  if (!gl.getProgramParameter(program, gl.LINK_STATUS)) throw new Error('link: ' + gl.getProgramInfoLog(program));
+  return program;
+}
+
+// A 2D texture of `count` texels of `channels` (1 or 4) taken from data, rows of `width`.
+function dataTexture(gl, data, channels, width, integer) {
+  const texels = Math.max(1, Math.ceil(data.length / channels));
+  const w = Math.min(width, texels), h = Math.ceil(texels / w);
+  const Type = integer ? Uint32Array : Float32Array;
+  const padded = new Type(w * h * channels);
+  padded.set(data);
+  const t = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, t);
+  const formats = integer ? [gl.R32UI, gl.RGBA32UI, gl.RED_INTEGER, gl.RGBA_INTEGER, gl.UNSIGNED_INT]
+                          : [gl.R32F, gl.RGBA32F, gl.RED, gl.RGBA, gl.FLOAT];
+  const one = channels === 1;
+  gl.texImage2D(gl.TEXTURE_2D, 0, one ? formats[0] : formats[1], w, h, 0, one ? formats[2] : formats[3],
+                formats[4], padded);
+  for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
+  return t;
+}
+
+// Repack rows of `columns` values into rows of 4-value texels (groups of 4, zero padded).
+function packGroups(values, rows, columns) {
+  const groups = Math.ceil(columns / 4);
+  const out = new Float32Array(rows * groups * 4);
+  for (let r = 0; r < rows; ++r)
+    for (let c = 0; c < columns; ++c) out[(r * groups) * 4 + c] = values[r * columns + c];
+  return out;
+}
+function padTo4(values, columns) { return packGroups(values, values.length / columns, columns); }
+
+// ---------------------------------------------------------------------------------------------
+// Shaders.
+const CUBE_VS = `#version 300 es
+in vec3 a_position;
+in uint a_face;
+flat out uint v_id;
+out float v_depth;
+uniform vec3 u_eye, u_right, u_up, u_fwd;
+uniform float u_near, u_far;
+void main() {
+  vec3 q = a_position - u_eye;
+  float z = dot(q, u_fwd);
+  v_depth = z / u_far;
+  gl_Position = vec4(dot(q, u_right), dot(q, u_up),
+                     z * (u_far + u_near) / (u_far - u_near) - 2.0 * u_far * u_near / (u_far - u_near), z);
+  v_id = a_face + 1u;
+}`;
+const CUBE_FS = `#version 300 es
+precision highp float;
+flat in uint v_id;
+in float v_depth;
+out uint o_id;
+// Depth linear in the distance along the face axis: the projective depth of gl_Position loses
+// millimetres at a metre for a near plane of 0.1 mm (the Cornell box's lamp hangs 0.1 mm below
+// the ceiling); linear float depth resolves about 1e-7 of the far distance.
+void main() { o_id = v_id; gl_FragDepth = v_depth; }`;
+
+const SCREEN_VS = `#version 300 es
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
+}`;
+
+const SCREEN_FS = `#version 300 es
+precision highp float;
+precision highp int;
+precision highp usampler2D;
+precision highp usampler2DArray;
+${RELRAD_COLOUR_GLSL}
+uniform highp usampler2DArray u_cube;   // triangle id + 1 per texel, 0 = nothing
+uniform highp usampler2D u_triangles;   // (a, b, c, material) per face
+uniform highp usampler2D u_regions;     // planar region per face
+uniform highp sampler2D u_positions;    // vertex positions, m
+uniform int u_cube_size;
+uniform vec3 u_eye;
+uniform vec3 u_fwd, u_right, u_up;      // camera basis, S'
+uniform float u_tan_half;               // tan(vfov / 2)
+uniform vec2 u_size;                    // film, pixels
+uniform vec3 u_beta, u_axis;
+uniform float u_speed, u_gamma, u_gamma_minus_1;
+uniform int u_output;                   // 0 display, 1 XYZ, 2 region id, 3 D
+uniform float u_exposure;
+uniform int u_curve;
+out vec4 o_colour;
+
+const vec3 FACE_FWD[6] = vec3[6](vec3(1,0,0), vec3(-1,0,0), vec3(0,1,0), vec3(0,-1,0), vec3(0,0,1), vec3(0,0,-1));
+const vec3 FACE_RIGHT[6] = vec3[6](vec3(0,0,-1), vec3(0,0,1), vec3(1,0,0), vec3(1,0,0), vec3(1,0,0), vec3(-1,0,0));
+const vec3 FACE_UP[6] = vec3[6](vec3(0,1,0), vec3(0,1,0), vec3(0,0,-1), vec3(0,0,1), vec3(0,1,0), vec3(0,1,0));
+
+uint cube_lookup(vec3 d) {
+  vec3 a = abs(d);
+  int face = a.x >= a.y && a.x >= a.z ? (d.x > 0.0 ? 0 : 1) : (a.y >= a.z ? (d.y > 0.0 ? 2 : 3) : (d.z > 0.0 ? 4 : 5));
+  float z = dot(d, FACE_FWD[face]);
+  vec2 uv = vec2(dot(d, FACE_RIGHT[face]), dot(d, FACE_UP[face])) / z;
+  ivec2 texel = clamp(ivec2(floor((0.5 * uv + 0.5) * float(u_cube_size))), ivec2(0), ivec2(u_cube_size - 1));
+  return texelFetch(u_cube, ivec3(texel, face), 0).x;
+}
+
+vec3 vertex_position(int v) { return texelFetch(u_positions, texel_of(v), 0).xyz; }
+
+void main() {
+  vec2 film = vec2(gl_FragCoord.x, u_size.y - gl_FragCoord.y);
+  float scale = 2.0 * u_tan_half / u_size.y;
+  vec3 d = normalize(u_fwd + (film.x - 0.5 * u_size.x) * scale * u_right
+                           + (0.5 * u_size.y - film.y) * scale * u_up);
+  // Aberration::view_to_scene: the photon's S' propagation k' = -d boosted back into S.
+  vec3 k = -d;
+  vec3 ds = -normalize(k + (u_gamma_minus_1 * dot(k, u_axis) + u_gamma * u_speed) * u_axis);
+  float doppler = u_gamma * (1.0 - dot(u_beta, d));   // Aberration::doppler_for_view
+  if (u_output == 3) { o_colour = vec4(doppler, 0.0, 0.0, 1.0); return; }
+  uint id = cube_lookup(ds);
+  vec3 xyz = vec3(0.0);
+  float region = -1.0;
+  if (id > 0u) {
+    uvec4 tri = texelFetch(u_triangles, texel_of(int(id - 1u)), 0);
+    vec3 pa = vertex_position(int(tri.x)), e1 = vertex_position(int(tri.y)) - pa,
+         e2 = vertex_position(int(tri.z)) - pa;
+    vec3 n = cross(e1, e2);
+    // One-sided surfaces: seen from behind they are black (renderer.cpp).
+    if (dot(n, ds) < 0.0) {
+      // Moeller-Trumbore: exact barycentrics of the S ray from the eye on this triangle.
+      vec3 pv = cross(ds, e2);
+      float inv = 1.0 / dot(e1, pv);
+      vec3 tv = u_eye - pa;
+      float u = dot(tv, pv) * inv;
+      float v = dot(ds, cross(tv, e1)) * inv;
+      // A texel at a shared edge may name the neighbour: stay on this triangle.
+      u = clamp(u, 0.0, 1.0);
+      v = clamp(v, 0.0, 1.0 - u);
+      xyz = reflected_xyz(ivec3(tri.xyz), vec3(1.0 - u - v, u, v), doppler) + emission_xyz(int(tri.w), doppler);
+      region = float(texelFetch(u_regions, texel_of(int(id - 1u)), 0).x);
+    } else {
+      region = -2.0;
+    }
+  }
+  if (u_output == 1) { o_colour = vec4(xyz, 1.0); return; }
+  if (u_output == 2) { o_colour = vec4(region, float(id), 0.0, 1.0); return; }
+  vec3 rgb = bring_into_gamut(xyz_to_linear_srgb(xyz)) * u_exposure;
+  o_colour = vec4(encode_srgb(tone_curve(rgb, u_curve)), 1.0);
+}`;
+
+// The six cube faces (must match FACE_* in SCREEN_FS).
+const FACES = [
+  {fwd: [1, 0, 0], right: [0, 0, -1], up: [0, 1, 0]}, {fwd: [-1, 0, 0], right: [0, 0, 1], up: [0, 1, 0]},
+  {fwd: [0, 1, 0], right: [1, 0, 0], up: [0, 0, -1]}, {fwd: [0, -1, 0], right: [1, 0, 0], up: [0, 0, 1]},
+  {fwd: [0, 0, 1], right: [1, 0, 0], up: [0, 1, 0]}, {fwd: [0, 0, -1], right: [-1, 0, 0], up: [0, 1, 0]},
+];
+
+// ---------------------------------------------------------------------------------------------
+// The renderer: GL state for one scene.
+class Renderer {
+  constructor(gl, scene, cubeSize) {
+    this.gl = gl;
+    this.scene = scene;
+    const h = scene.header, a = scene.arrays;
+    if (!gl.getExtension('EXT_color_buffer_float')) throw new Error('WebGL2 without EXT_color_buffer_float');
+    this.cubeSize = Math.min(cubeSize, gl.getParameter(gl.MAX_TEXTURE_SIZE));
+    this.cubeProgram = compile(gl, CUBE_VS, CUBE_FS);
+    this.screenProgram = compile(gl, SCREEN_VS, SCREEN_FS);
+    // Unshared triangles with a flat face id (WebGL2 has no gl_PrimitiveID).
+    const faces = h.faces, pos = a.positions, tri = a.triangles;
+    const vertices = new Float32Array(faces * 9), ids = new Uint32Array(faces * 3);
+    for (let f = 0; f < faces; ++f)
+      for (let k = 0; k < 3; ++k) {
+        const v = tri[3 * f + k];
+        vertices.set(pos.subarray(3 * v, 3 * v + 3), 9 * f + 3 * k);
+        ids[3 * f + k] = f;
+      }
+    this.vao = gl.createVertexArray();
+    gl.bindVertexArray(this.vao);
+    const buffer = (data, location, integer) => {
+      const b = gl.createBuffer();
+      gl.bindBuffer(gl.ARRAY_BUFFER, b);
+      gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(location);
+      if (integer) gl.vertexAttribIPointer(location, 1, gl.UNSIGNED_INT, 0, 0);
+      else gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 0, 0);
+    };
+    buffer(vertices, gl.getAttribLocation(this.cubeProgram, 'a_position'), false);
+    buffer(ids, gl.getAttribLocation(this.cubeProgram, 'a_face'), true);
+    gl.bindVertexArray(null);
+    this.emptyVao = gl.createVertexArray();
+    this.uploadScene();
+    this.makeCube();
+    // Scene size: sets the cube map's near and far planes.
+    let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < pos.length; ++i) {
+      lo[i % 3] = Math.min(lo[i % 3], pos[i]);
+      hi[i % 3] = Math.max(hi[i % 3], pos[i]);
+    }
+    this.bounds = {lo, hi, size: V.norm(V.sub(hi, lo))};
+    this.cubeEye = null;
+    this.targets = {};
+  }
+
+  uploadScene() {
+    const gl = this.gl, h = this.scene.header, a = this.scene.arrays;
+    const cie = new Float32Array(471 * 2 * 4);
+    for (let i = 0; i < 471; ++i)
+      for (let c = 0; c < 3; ++c) {
+        cie[4 * i + c] = a.cie_cumulative[3 * i + c];
+        cie[4 * (471 + i) + c] = a.cie_bar[3 * i + c];
+      }
+    const materials = new Float32Array(h.materials.length * 2 * 4);
+    const n = h.materials.length;
+    h.materials.forEach((m, i) => {
+      if (!m.emits) return;
+      materials.set([1, m.table_offset, m.table_nodes, m.log_d_min], 4 * i);
+      materials.set([m.log_step, ...m.unshifted], 4 * (n + i));
+    });
+    const triangles = new Uint32Array(h.faces * 4);
+    for (let f = 0; f < h.faces; ++f) {
+      triangles.set(a.triangles.subarray(3 * f, 3 * f + 3), 4 * f);
+      triangles[4 * f + 3] = a.face_material[f];
+    }
+    this.textures = {
+      u_cie: dataTexture(gl, cie, 4, 471, false),
+      u_edges: dataTexture(gl, new Float32Array(h.bin_edges_nm), 1, 4096, false),
+      u_radiance: dataTexture(gl, packGroups(a.vertex_radiance, h.vertices, h.bins), 4, TEX_WIDTH, false),
+      u_emission: dataTexture(gl, padTo4(a.emission.length ? a.emission : new Float32Array(3), 3), 4, TEX_WIDTH, false),
+      u_materials: dataTexture(gl, materials, 4, n, false),
+      u_positions: dataTexture(gl, padTo4(a.positions, 3), 4, TEX_WIDTH, false),
+      u_triangles: dataTexture(gl, triangles, 4, TEX_WIDTH, true),
+      u_regions: dataTexture(gl, a.face_region, 1, TEX_WIDTH, true),
+    };
+  }
+
+  makeCube() {
+    const gl = this.gl, n = this.cubeSize;
+    this.cube = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.cube);
+    gl.texStorage3D(gl.TEXTURE_2D_ARRAY, 1, gl.R32UI, n, n, 6);
+    for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D_ARRAY, p, gl.NEAREST);
+    this.cubeDepth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, this.cubeDepth);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT32F, n, n);
+    this.cubeFbo = gl.createFramebuffer();
+  }
+
+  // Redraw the visibility cube map at eye (S, m) if it moved.
+  updateCube(eye) {
+    if (this.cubeEye && V.norm(V.sub(eye, this.cubeEye)) === 0) return false;
+    const gl = this.gl, n = this.cubeSize, p = this.cubeProgram;
+    this.cubeEye = eye.slice();
+    gl.useProgram(p);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.cubeFbo);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, this.cubeDepth);
+    gl.viewport(0, 0, n, n);
+    gl.enable(gl.DEPTH_TEST);
+    gl.disable(gl.CULL_FACE);
+    gl.bindVertexArray(this.vao);
+    // Near plane: 1e-4 of the scene's size (what is closer is clipped); far: beyond everything.
+    const near = 1e-4 * this.bounds.size, far = 4 * this.bounds.size + 4 * V.norm(V.sub(eye, this.bounds.lo));
+    gl.uniform3fv(gl.getUniformLocation(p, 'u_eye'), eye);
+    gl.uniform1f(gl.getUniformLocation(p, 'u_near'), near);
+    gl.uniform1f(gl.getUniformLocation(p, 'u_far'), far);
+    FACES.forEach((face, layer) => {
+      gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, this.cube, 0, layer);
+      gl.clearBufferuiv(gl.COLOR, 0, new Uint32Array([0, 0, 0, 0]));
+      gl.clearBufferfv(gl.DEPTH, 0, new Float32Array([1]));
+      gl.uniform3fv(gl.getUniformLocation(p, 'u_fwd'), face.fwd);
+      gl.uniform3fv(gl.getUniformLocation(p, 'u_right'), face.right);
+      gl.uniform3fv(gl.getUniformLocation(p, 'u_up'), face.up);
+      gl.drawArrays(gl.TRIANGLES, 0, this.scene.header.faces * 3);
+    });
+    gl.bindVertexArray(null);
+    gl.disable(gl.DEPTH_TEST);
+    return true;
+  }
+
+  // A float render target of w x h (for XYZ read-back and exposure).
+  target(w, h) {
+    const key = w + 'x' + h;
+    if (this.targets[key]) return this.targets[key];
+    const gl = this.gl;
+    const texture = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, texture);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA32F, w, h);
+    const fbo = gl.createFramebuffer();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, texture, 0);
+    return (this.targets[key] = {fbo, w, h});
+  }
+
+  // The full-screen pass for view {eye, beta, forward, up, fovDeg, mode, exposure, curve} into
+  // fbo (null: the canvas) of w x h; output: 0 display, 1 XYZ, 2 region id, 3 D.
+  draw(view, fbo, w, h, output) {
+    const gl = this.gl, p = this.screenProgram;
+    this.updateCube(view.eye);
+    gl.useProgram(p);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+    gl.viewport(0, 0, w, h);
+    const u = (name) => gl.getUniformLocation(p, name);
+    let unit = 0;
+    const bind = (name, target, texture) => {
+      gl.activeTexture(gl.TEXTURE0 + unit);
+      gl.bindTexture(target, texture);
+      gl.uniform1i(u(name), unit++);
+    };
+    for (const [name, t] of Object.entries(this.textures)) bind(name, gl.TEXTURE_2D, t);
+    bind('u_cube', gl.TEXTURE_2D_ARRAY, this.cube);
+    const h0 = this.scene.header, mode = RELRAD_MODES[view.mode];
+    gl.uniform1i(u('u_bins'), h0.bins);
+    gl.uniform1i(u('u_groups'), Math.ceil(h0.bins / 4));
+    gl.uniform1i(u('u_tex_width'), TEX_WIDTH);
+    gl.uniform1i(u('u_spectral_power'), mode.p);
+    gl.uniform1i(u('u_shifts'), mode.shift ? 1 : 0);
+    gl.uniform1i(u('u_cube_size'), this.cubeSize);
+    const cam = cameraBasis(view.forward, view.up), b = boost(view.beta);
+    gl.uniform3fv(u('u_eye'), view.eye);
+    gl.uniform3fv(u('u_fwd'), cam.forward);
+    gl.uniform3fv(u('u_right'), cam.right);
+    gl.uniform3fv(u('u_up'), cam.up);
+    gl.uniform1f(u('u_tan_half'), Math.tan(0.5 * view.fovDeg * Math.PI / 180));
+    gl.uniform2f(u('u_size'), w, h);
+    gl.uniform3fv(u('u_beta'), view.beta);
+    gl.uniform3fv(u('u_axis'), b.axis);
+    gl.uniform1f(u('u_speed'), b.speed);
+    gl.uniform1f(u('u_gamma'), b.gamma);
+    gl.uniform1f(u('u_gamma_minus_1'), b.gammaMinus1);
+    gl.uniform1i(u('u_output'), output);
+    gl.uniform1f(u('u_exposure'), view.exposure || 1);
+    gl.uniform1i(u('u_curve'), {clamp: 0, reinhard: 1, filmic: 2}[view.curve] || 0);
+    gl.bindVertexArray(this.emptyVao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(null);
+  }
+
+  // Float pixels (RGBA, rows from the top) of `output` for view at w x h.
+  readFloat(view, w, h, output) {
+    const gl = this.gl, t = this.target(w, h);
+    this.draw(view, t.fbo, w, h, output);
+    const raw = new Float32Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.FLOAT, raw);
+    const out = new Float32Array(w * h * 4);
+    for (let y = 0; y < h; ++y) out.set(raw.subarray((h - 1 - y) * w * 4, (h - y) * w * 4), y * w * 4);
+    return out;
+  }
+
+  // tonemap.cpp auto_exposure: 0.18 over the log-average luminance, from a copy of at most 320
+  // pixels a side (as io/cli/observer_options.cpp rest_exposure); at beta = 0 for 'rest'.
+  autoExposure(view, w, h, rest) {
+    const s = Math.max(1, Math.floor(Math.max(w, h) / 320));
+    const rw = Math.max(1, Math.floor(w / s)), rh = Math.max(1, Math.floor(h / s));
+    const v = Object.assign({}, view, rest ? {beta: [0, 0, 0]} : {});
+    const px = this.readFloat(v, rw, rh, 1);
+    let sum = 0, count = 0;
+    for (let i = 1; i < px.length; i += 4)
+      if (px[i] > 0 && isFinite(px[i])) { sum += Math.log(px[i]); ++count; }
+    return count ? 0.18 / Math.exp(sum / count) : 1;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// URL parameters: pos, beta, forward, up, fov, mode, exposure (number | rest | self), tone,
+// size=WxH, cube (face size), ui=0 (no overlay or controls), dump=xyz (write XYZ, regions and
+// timings as JSON into <pre id="relrad-dump"> for tests).
+function parseParams(header) {
+  const q = new URLSearchParams(location.search);
+  const vec = (name, fallback) => {
+    if (!q.has(name)) return fallback.slice();
+    const v = q.get(name).split(',').map(Number);
+    if (v.length !== 3 || !v.every(isFinite)) throw new Error(`URL parameter ${name}: needs x,y,z`);
+    return v;
+  };
+  const pose = header.pose;
+  const p = {
+    eye: vec('pos', pose.position_m), beta: vec('beta', pose.beta), forward: vec('forward', pose.forward),
+    up: vec('up', pose.up), fovDeg: q.has('fov') ? Number(q.get('fov')) : pose.fov_deg,
+    mode: q.get('mode') || 'full', exposureSetting: q.get('exposure') || 'rest', curve: q.get('tone') || 'clamp',
+    ui: q.get('ui') !== '0', dump: q.get('dump'), cube: q.has('cube') ? Number(q.get('cube')) : 1024,
+    size: q.has('size') ? q.get('size').split('x').map(Number) : null,
+  };
+  if (!RELRAD_MODES[p.mode]) throw new Error('URL parameter mode: one of ' + Object.keys(RELRAD_MODES).join(', '));
+  if (!(p.fovDeg > 0 && p.fovDeg < 180)) throw new Error('URL parameter fov: in (0, 180) degrees');
+  if (!(V.norm(p.beta) < 1)) throw new Error('URL parameter beta: |beta| must be < 1');
+  return p;
+}
+
+function shareLink(view, exposureSetting) {
+  const f = (v) => v.map((x) => +x.toPrecision(7)).join(',');
+  const q = new URLSearchParams({pos: f(view.eye), beta: f(view.beta), forward: f(view.forward),
+                                 up: f(view.up), fov: String(view.fovDeg), mode: view.mode,
+                                 exposure: exposureSetting});
+  return location.pathname + '?' + q.toString();
+}
+
+window.addEventListener('load', () => {
+  try {
+    start();
+  } catch (e) {
+    document.body.insertAdjacentHTML('beforeend', `<pre id="relrad-error">relrad viewer: ${e.message}</pre>`);
+    throw e;
+  }
+});
+
+function start() {
+  const canvas = document.getElementById('view');
+  if (!canvas) return;  // another page (colour_check.html) uses the renderer itself
+  if (!relradSceneData) throw new Error('scene.js did not load');
+  const scene = decodeScene(relradSceneData);
+  const params = parseParams(scene.header);
+  const [w, h] = params.size || [window.innerWidth, window.innerHeight];
+  canvas.width = w;
+  canvas.height = h;
+  canvas.style.width = w + 'px';
+  canvas.style.height = h + 'px';
+  const gl = canvas.getContext('webgl2', {antialias: false, preserveDrawingBuffer: true, alpha: false});
+  if (!gl) throw new Error('this browser has no WebGL2');
+  const renderer = new Renderer(gl, scene, params.cube);
+  const view = {eye: params.eye, beta: params.beta, forward: params.forward, up: params.up,
+                fovDeg: params.fovDeg, mode: params.mode, curve: params.curve, exposure: 1};
+  if (params.dump) return dump(renderer, view, params, w, h);
+  interactive(renderer, view, params, canvas);
+}
+
+// Test output: the absolute XYZ, the planar region per pixel, the exposures and frame times.
+function dump(renderer, view, params, w, h) {
+  const gl = renderer.gl;
+  let t0 = performance.now();
+  renderer.updateCube(view.eye);
+  renderer.readFloat(view, 1, 1, 1);
+  const cubeMs = performance.now() - t0;
+  const xyz = renderer.readFloat(view, w, h, 1);
+  t0 = performance.now();
+  const repeats = 3;
+  for (let i = 0; i < repeats; ++i) renderer.readFloat(view, w, h, 1);
+  const frameMs = (performance.now() - t0) / repeats;
+  const regions = renderer.readFloat(view, w, h, 2);
+  const pick = (px, c) => Array.from({length: w * h}, (_, i) => px[4 * i + c]);
+  const out = {
+    width: w, height: h, cube_size: renderer.cubeSize, renderer: gl.getParameter(gl.RENDERER),
+    cube_ms: cubeMs, frame_ms: frameMs,
+    exposure_rest: renderer.autoExposure(view, w, h, true), exposure_self: renderer.autoExposure(view, w, h, false),
+    x: pick(xyz, 0), y: pick(xyz, 1), z: pick(xyz, 2), region: pick(regions, 0),
+  };
+  // The screenshot of the same pose: the display pass on the canvas.
+  view.exposure = exposureFor(renderer, view, params, w, h);
+  renderer.draw(view, null, w, h, 0);
+  out.exposure = view.exposure;
+  const pre = document.createElement('pre');
+  pre.id = 'relrad-dump';
+  pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+}
+
+function exposureFor(renderer, view, params, w, h) {
+  const s = params.exposureSetting;
+  if (s === 'rest' || s === 'self') return renderer.autoExposure(view, w, h, s === 'rest');
+  const e = Number(s);
+  if (!(e > 0)) throw new Error('URL parameter exposure: a number > 0, rest or self');
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Interactive use: controls, overlay, the animation loop.
+function interactive(renderer, view, params, canvas) {
+  const header = renderer.scene.header;
+  const ui = document.getElementById('ui');
+  ui.hidden = !params.ui;
+  const $ = (id) => document.getElementById(id);
+  const slider = $('beta'), along = $('along'), modeSelect = $('mode'), exposureSelect = $('exposure');
+  const speed0 = V.norm(view.beta);
+  slider.max = header.max_beta;
+  slider.value = speed0;
+  // Along the view direction unless the URL's beta points elsewhere.
+  let fixedDirection = speed0 > 0 ? V.unit(view.beta) : V.unit(view.forward);
+  along.checked = speed0 === 0 || V.dot(fixedDirection, V.unit(view.forward)) > 1 - 1e-9;
+  modeSelect.value = view.mode;
+  let exposureSetting = params.exposureSetting;
+  if (exposureSetting !== 'rest' && exposureSetting !== 'self') {
+    $('manual').value = Math.log10(Number(exposureSetting));
+    exposureSetting = 'manual';
+  }
+  exposureSelect.value = exposureSetting;
+  let dirty = true, poseChanged = true, lastExposure = 1;
+  const changed = (pose) => { dirty = true; poseChanged = poseChanged || pose; };
+
+  const updateBeta = () => {
+    if (!along.checked && V.norm(view.beta) > 0) fixedDirection = V.unit(view.beta);
+    const dir = along.checked ? V.unit(view.forward) : fixedDirection;
+    view.beta = V.scale(dir, Math.min(Number(slider.value), 0.999999));
+    changed(false);
+  };
+  slider.oninput = updateBeta;
+  along.onchange = () => { if (!along.checked) fixedDirection = V.unit(view.forward); updateBeta(); };
+  modeSelect.onchange = () => { view.mode = modeSelect.value; changed(true); };
+  exposureSelect.onchange = () => { exposureSetting = exposureSelect.value; changed(true); };
+  $('manual').oninput = () => { if (exposureSetting === 'manual') changed(true); };
+
+  // Look: drag rotates forward about the camera's up (yaw) and right (pitch) axes.
+  const rotate = (dx, dy) => {
+    const cam = cameraBasis(view.forward, view.up), k = view.fovDeg * Math.PI / 180 / canvas.height;
+    let f = V.unit(V.add(cam.forward, V.add(V.scale(cam.right, dx * k), V.scale(cam.up, -dy * k))));
+    view.forward = f;
+    view.up = cameraBasis(f, cam.up).up;
+    if (along.checked) updateBeta();
+    changed(true);
+  };
+  let drag = null;
+  canvas.addEventListener('pointerdown', (e) => { drag = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!drag || (e.pointerType === 'touch' && touches > 1)) return;
+    rotate(e.clientX - drag[0], e.clientY - drag[1]);
+    drag = [e.clientX, e.clientY];
+  });
+  canvas.addEventListener('pointerup', () => { drag = null; });
+  canvas.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    view.fovDeg = Math.min(150, Math.max(5, view.fovDeg * Math.exp(0.001 * e.deltaY)));
+    changed(true);
+  }, {passive: false});
+  // Two fingers: move forward (spread apart) or back (pinch).
+  let touches = 0, pinch = null;
+  canvas.addEventListener('touchstart', (e) => { touches = e.touches.length; pinch = null; }, {passive: true});
+  canvas.addEventListener('touchend', (e) => { touches = e.touches.length; pinch = null; }, {passive: true});
+  canvas.addEventListener('touchmove', (e) => {
+    if (e.touches.length !== 2) return;
+    const d = Math.hypot(e.touches[0].clientX - e.touches[1].clientX, e.touches[0].clientY - e.touches[1].clientY);
+    if (pinch !== null) move([0, 0, (d - pinch) * 0.002 * renderer.bounds.size]);
+    pinch = d;
+  }, {passive: true});
+  // Keys: W/S or arrows forward/back, A/D sideways, Q/E down/up; Shift is 4x faster.
+  const keys = new Set();
+  window.addEventListener('keydown', (e) => { keys.add(e.key.toLowerCase()); });
+  window.addEventListener('keyup', (e) => { keys.delete(e.key.toLowerCase()); });
+  // Moves in S along the scene-frame directions of the camera axes (right, up, forward) by m.
+  const move = (amount) => {
+    const cam = cameraBasis(view.forward, view.up), b = boost(view.beta);
+    const axes = [viewToScene(b, cam.right), viewToScene(b, cam.up), viewToScene(b, cam.forward)];
+    for (let i = 0; i < 3; ++i) view.eye = V.add(view.eye, V.scale(axes[i], amount[i]));
+    changed(true);
+  };
+  $('link').onclick = () => {
+    history.replaceState(null, '', shareLink(view, exposureSetting === 'manual'
+      ? String(Math.pow(10, Number($('manual').value))) : exposureSetting));
+  };
+
+  let last = performance.now(), frameMs = 0;
+  const frame = (now) => {
+    const dt = Math.min(0.1, (now - last) / 1000);
+    last = now;
+    const rate = 0.25 * renderer.bounds.size * dt * (keys.has('shift') ? 4 : 1);
+    const step = [0, 0, 0];
+    if (keys.has('w') || keys.has('arrowup')) step[2] += rate;
+    if (keys.has('s') || keys.has('arrowdown')) step[2] -= rate;
+    if (keys.has('d') || keys.has('arrowright')) step[0] += rate;
+    if (keys.has('a') || keys.has('arrowleft')) step[0] -= rate;
+    if (keys.has('e')) step[1] += rate;
+    if (keys.has('q')) step[1] -= rate;
+    if (step.some((x) => x !== 0)) move(step);
+    if (dirty) {
+      const t0 = performance.now();
+      if (exposureSetting === 'manual') view.exposure = Math.pow(10, Number($('manual').value));
+      else if (exposureSetting === 'self' || poseChanged) {
+        lastExposure = renderer.autoExposure(view, canvas.width, canvas.height, exposureSetting === 'rest');
+        view.exposure = lastExposure;
+      }
+      renderer.draw(view, null, canvas.width, canvas.height, 0);
+      renderer.gl.finish();
+      frameMs = performance.now() - t0;
+      dirty = poseChanged = false;
+      const b = boost(view.beta);
+      const dCentre = b.gamma * (1 - V.dot(view.beta, V.unit(view.forward)));
+      $('overlay').textContent =
+        `beta ${b.speed.toFixed(3)}  gamma ${b.gamma.toFixed(3)}  D(centre) ${dCentre.toFixed(4)}\n` +
+        `mode ${view.mode}  exposure ${view.exposure.toPrecision(3)} per cd/m^2  frame ${frameMs.toFixed(1)} ms`;
+    }
+    requestAnimationFrame(frame);
+  };
+  requestAnimationFrame(frame);
+}
