@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
 #include <OpenImageIO/imageio.h>
@@ -20,6 +21,28 @@ CommandRun run(const std::string& command) {
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+std::string relrad_command(const std::string& arguments) {
+  return std::string(RELRAD_BINARY) + " " + arguments + " --quiet";
+}
+
+std::filesystem::path exported_viewer(const std::filesystem::path& solution) {
+  return web_work / (solution.stem().string() + "_web");
+}
+
+std::filesystem::path solved_example(const std::string& scene) {
+  namespace fs = std::filesystem;
+  static std::map<std::string, fs::path> done;
+  if (done.count(scene)) return done[scene];
+  fs::create_directories(web_work);
+  const fs::path json = fs::path(RELRAD_SOURCE_DIR) / "examples" / scene;
+  const fs::path vtp = web_work / (json.stem().string() + ".vtp");
+  const CommandRun solve = run(relrad_command("solve " + json.string() + " -o " + vtp.string()));
+  EXPECT_EQ(solve.exit_code, 0) << solve.out;
+  const CommandRun e = run(relrad_command("export " + vtp.string() + " -o " + exported_viewer(vtp).string() + "/"));
+  EXPECT_EQ(e.exit_code, 0) << e.out;
+  return done[scene] = vtp;
 }
 
 std::string chromium() {

@@ -17,6 +17,15 @@ struct CommandRun {
 };
 CommandRun run(const std::string& command);
 
+/// Folder of the tests' files (in the build tree).
+inline const std::filesystem::path web_work = "web_work";
+/// `relrad ARGUMENTS --quiet` (the binary under test), stderr merged.
+std::string relrad_command(const std::string& arguments);
+/// examples/<scene> (e.g. "cornell_box/cornell_box.json") solved once per test run into
+/// web_work and exported as a viewer (exported_viewer); returns the solution file.
+std::filesystem::path solved_example(const std::string& scene);
+std::filesystem::path exported_viewer(const std::filesystem::path& solution);
+
 /// The Chromium binary: $RELRAD_CHROMIUM, else `chromium` on PATH. Empty if neither runs; the
 /// tests then fail (never skip) with how to install it.
 std::string chromium();

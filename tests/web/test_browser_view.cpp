@@ -20,8 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const fs::path work = fs::path("web_work");
-const fs::path examples = fs::path(RELRAD_SOURCE_DIR) / "examples";
 
 /// One comparison: a scene, a pose (relrad view's options and the viewer's URL parameters),
 /// speed along +z and mode.
@@ -37,24 +35,6 @@ struct Case {
 
 std::ostream& operator<<(std::ostream& os, const Case& c) { return os << c.name; }
 
-std::string quiet(const std::string& command) { return command + " --quiet"; }
-
-/// Solve each scene once per test run (same input, same output: the solver is deterministic).
-fs::path solved(const std::string& scene) {
-  static std::map<std::string, fs::path> done;
-  if (done.count(scene)) return done[scene];
-  fs::create_directories(work);
-  const fs::path vtp = work / (fs::path(scene).stem().string() + ".vtp");
-  const CommandRun r = run(quiet(std::string(RELRAD_BINARY) + " solve " + (examples / scene).string() +
-                                 " -o " + vtp.string()));
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  const fs::path web = work / (fs::path(scene).stem().string() + "_web");
-  const CommandRun e = run(quiet(std::string(RELRAD_BINARY) + " export " + vtp.string() + " -o " +
-                                 web.string() + "/"));
-  EXPECT_EQ(e.exit_code, 0) << e.out;
-  return done[scene] = vtp;
-}
-
 double png_exposure(const fs::path& png) {
   auto in = OIIO::ImageInput::open(png.string());
   return in ? std::stod(in->spec().get_string_attribute("relrad:exposure", "0")) : 0.0;
@@ -64,14 +44,14 @@ class BrowserView : public ::testing::TestWithParam<Case> {};
 
 TEST_P(BrowserView, MatchesRelradView) {
   const Case& c = GetParam();
-  const fs::path vtp = solved(c.scene);
-  const fs::path web = work / (vtp.stem().string() + "_web");
-  const std::string stem = (work / c.name).string();
+  const fs::path vtp = solved_example(c.scene);
+  const fs::path web = exported_viewer(vtp);
+  const std::string stem = (web_work / c.name).string();
   std::ostringstream beta, size;
   beta << "0,0," << c.beta;
   size << c.width << "x" << c.height;
   // relrad view: 16 jittered samples per pixel, the PNG exposure from the same view at rest.
-  const CommandRun view = run(quiet(std::string(RELRAD_BINARY) + " view " + vtp.string() +
+  const CommandRun view = run(relrad_command("view " + vtp.string() +
                                     " --position " + c.position + " --forward 0,0,1 --up 0,1,0 --fov " +
                                     c.fov + " --beta " + beta.str() + " --mode " + c.mode + " --size " +
                                     size.str() + " --spp 16 -o " + stem + ".exr -o " + stem + ".png"));

@@ -17,8 +17,9 @@ const RELRAD_MODES = {
 
 const RELRAD_COLOUR_GLSL = `
 // Textures (see viewer.js, uploadScene):
-//   u_cie      RGBA32F 471 x 2: row 0 the running integral C(l) of the CMFs from 360 nm at
-//              l = 360 + i nm, row 1 the CMFs themselves (cie.hpp: cie_cumulative, cie_xyz_bar)
+//   u_cie      RGBA32F 471 x 3 at l = 360 + i nm: row 0 the running integral C(l) of the CMFs
+//              from 360 nm, row 1 the CMFs (cie.hpp: cie_cumulative, cie_xyz_bar), row 2 the
+//              integral from l to 830 nm
 //   u_edges    R32F (bins + 1) x 1: bin edges, nm
 //   u_radiance RGBA32F: vertex v's bins 4j..4j+3 at texel v * u_groups + j (row-major, width
 //              u_tex_width), W m^-2 sr^-1 nm^-1
@@ -40,16 +41,23 @@ const float LUMINOUS_EFFICACY = 683.0;
 
 ivec2 texel_of(int index) { return ivec2(index % u_tex_width, index / u_tex_width); }
 
-// C(l): exact integral of the piecewise-linear CMFs from 360 nm to l (cie_cumulative).
-vec3 cie_cumulative(float nm) {
-  if (!(nm > 360.0)) return vec3(0.0);
-  if (nm >= 830.0) return texelFetch(u_cie, ivec2(470, 0), 0).xyz;
+// The running integral of the piecewise-linear CMFs at l (cie_cumulative), both from 360 nm
+// (C, first three) and up to 830 nm (R = C(830) - C, last three), exact within float32: a bin's
+// weight C(hi) - C(lo) is read as R(lo) - R(hi) above 600 nm, where C nears its total of ~106 nm
+// and float32 would cancel the far-red tail's tiny weights (ybar ~ 1e-4 at 800 nm) away.
+struct Cumulative { vec3 c; vec3 r; };
+Cumulative cie_cumulative(float nm) {
+  if (!(nm > 360.0)) return Cumulative(vec3(0.0), texelFetch(u_cie, ivec2(0, 2), 0).xyz);
+  if (nm >= 830.0) return Cumulative(texelFetch(u_cie, ivec2(470, 0), 0).xyz, vec3(0.0));
   int i = min(int(nm - 360.0), 469);
   float f = nm - (360.0 + float(i));
-  vec3 c = texelFetch(u_cie, ivec2(i, 0), 0).xyz;
   vec3 b0 = texelFetch(u_cie, ivec2(i, 1), 0).xyz;
   vec3 b1 = texelFetch(u_cie, ivec2(i + 1, 1), 0).xyz;
-  return c + b0 * f + 0.5 * (b1 - b0) * f * f;
+  vec3 piece = b0 * f + 0.5 * (b1 - b0) * f * f;
+  return Cumulative(texelFetch(u_cie, ivec2(i, 0), 0).xyz + piece, texelFetch(u_cie, ivec2(i, 2), 0).xyz - piece);
+}
+vec3 cie_integral(Cumulative lo, Cumulative hi, float lo_nm) {
+  return lo_nm >= 600.0 ? lo.r - hi.r : hi.c - lo.c;
 }
 
 // D^-p by repeated multiplication, as the C++ renderer does.
@@ -69,15 +77,18 @@ vec4 vertex_group(int vertex, int group) {
 vec3 reflected_xyz(ivec3 v, vec3 w, float d) {
   float shift = u_shifts ? d : 1.0;
   vec3 sum = vec3(0.0);
-  vec3 c_lo = cie_cumulative(shift * texelFetch(u_edges, ivec2(0, 0), 0).x);
+  float lo_nm = shift * texelFetch(u_edges, ivec2(0, 0), 0).x;
+  Cumulative c_lo = cie_cumulative(lo_nm);
   for (int j = 0; j < u_groups; ++j) {
     vec4 r = w.x * vertex_group(v.x, j) + w.y * vertex_group(v.y, j) + w.z * vertex_group(v.z, j);
     for (int l = 0; l < 4; ++l) {
       int bin = 4 * j + l;
       if (bin >= u_bins) break;
-      vec3 c_hi = cie_cumulative(shift * texelFetch(u_edges, ivec2(bin + 1, 0), 0).x);
-      sum += r[l] * (c_hi - c_lo);
+      float hi_nm = shift * texelFetch(u_edges, ivec2(bin + 1, 0), 0).x;
+      Cumulative c_hi = cie_cumulative(hi_nm);
+      sum += r[l] * cie_integral(c_lo, c_hi, lo_nm);
       c_lo = c_hi;
+      lo_nm = hi_nm;
     }
   }
   return LUMINOUS_EFFICACY * inverse_power(d, u_spectral_power) * sum;

@@ -283,11 +283,12 @@ class Renderer {
 
   uploadScene() {
     const gl = this.gl, h = this.scene.header, a = this.scene.arrays;
-    const cie = new Float32Array(471 * 2 * 4);
+    const cie = new Float32Array(471 * 3 * 4);
     for (let i = 0; i < 471; ++i)
       for (let c = 0; c < 3; ++c) {
         cie[4 * i + c] = a.cie_cumulative[3 * i + c];
         cie[4 * (471 + i) + c] = a.cie_bar[3 * i + c];
+        cie[4 * (942 + i) + c] = a.cie_remaining[3 * i + c];
       }
     const materials = new Float32Array(h.materials.length * 2 * 4);
     const n = h.materials.length;

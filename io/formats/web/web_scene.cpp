@@ -114,17 +114,19 @@ std::vector<std::uint8_t> web_scene_container(const Solution& solution,
       radiance[static_cast<size_t>(v) * bins + i] =
           static_cast<float>(solution.vertex_reflected(v, i) / std::numbers::pi);
   blob.add("vertex_radiance", radiance, bins);
-  std::vector<float> cumulative, bar;
+  std::vector<float> cumulative, bar, remaining;
   const int nodes = static_cast<int>(std::lround(cie_max_nm - cie_min_nm)) + 1;
   for (int i = 0; i < nodes; ++i) {
     const Eigen::Vector3d c = cie_cumulative(cie_min_nm + i), b = cie_xyz_bar(cie_min_nm + i);
     for (int k = 0; k < 3; ++k) {
       cumulative.push_back(static_cast<float>(c[k]));
       bar.push_back(static_cast<float>(b[k]));
+      remaining.push_back(static_cast<float>(cie_cumulative(cie_max_nm)[k] - c[k]));
     }
   }
   blob.add("cie_cumulative", cumulative, 3);
   blob.add("cie_bar", bar, 3);
+  blob.add("cie_remaining", remaining, 3);
 
   // D over every direction of every observer the grid serves, with a margin for rounding.
   const double beta = grid.max_beta_supported();

@@ -44,7 +44,9 @@ EmissionTable build_emission_table(const Spectrum& emission, double d_min, doubl
 /// triangles (faces x 3 uint32), face_material, face_region (faces uint32; regions are the
 /// planar pieces of a surface, for silhouette masks in tests), vertex_radiance (vertices x bins
 /// float32, reflected radiance B / pi, W m^-2 sr^-1 nm^-1), cie_cumulative and cie_bar (471 x 3
-/// float32 at 360, 361, ... 830 nm: the CMFs and their running integral, nm), emission
+/// float32 at 360, 361, ... 830 nm: the CMFs and their running integral, nm), cie_remaining
+/// (the integral from there to 830 nm, formed in double: float32 differences of the running
+/// integral near its total would lose the far-red tail), emission
 /// (concatenated EmissionTable values). The header also holds the bin edges (nm), the
 /// materials, max_beta, the Doppler range the tables serve, the pose and units.
 std::vector<std::uint8_t> web_scene_container(const Solution& solution,
