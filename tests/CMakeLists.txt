@@ -18,11 +18,8 @@ function(relrad_test_suite folder library)
   if(folder STREQUAL "io")
     add_dependencies(test_${folder} relrad)
   endif()
-  # An optional third argument labels the suite's tests (ctest -L / -LE).
-  set(properties TIMEOUT 600)
-  if(ARGC GREATER 2)
-    list(APPEND properties LABELS ${ARGV2})
-  endif()
+  # Further arguments are test properties of every test of the suite (e.g. LABELS browser).
+  set(properties TIMEOUT 600 ${ARGN})
   gtest_discover_tests(test_${folder} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
@@ -61,7 +58,14 @@ target_sources(make_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/referenc
 
 # Browser tests (tests/web/): the exported viewer in headless Chromium with software WebGL2.
 # Labelled "browser"; they need Debian's chromium (.ci/run installs it) and fail without it.
-relrad_test_suite(web relrad_io browser)
+# The example scenes are solved and exported once, by a fixture, for all of them.
+relrad_test_suite(web relrad_io LABELS browser FIXTURES_REQUIRED web_examples)
 if(TARGET test_web)
   add_dependencies(test_web relrad)
+  add_test(NAME web_solve_examples
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/solve_examples.sh $<TARGET_FILE:relrad>
+                   ${PROJECT_SOURCE_DIR}/examples web_work
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(web_solve_examples PROPERTIES FIXTURES_SETUP web_examples LABELS browser
+                                                     TIMEOUT 600)
 endif()

@@ -4,8 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <sstream>
+
+#include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -38,6 +41,9 @@ std::filesystem::path solved_example(const std::string& scene) {
   fs::create_directories(web_work);
   const fs::path json = fs::path(RELRAD_SOURCE_DIR) / "examples" / scene;
   const fs::path vtp = web_work / (json.stem().string() + ".vtp");
+  // Under ctest the fixture web_solve_examples (solve_examples.sh) has made them; when the
+  // test binary runs alone, make them here.
+  if (fs::exists(vtp) && fs::exists(exported_viewer(vtp) / "scene.js")) return done[scene] = vtp;
   const CommandRun solve = run(relrad_command("solve " + json.string() + " -o " + vtp.string()));
   EXPECT_EQ(solve.exit_code, 0) << solve.out;
   const CommandRun e = run(relrad_command("export " + vtp.string() + " -o " + exported_viewer(vtp).string() + "/"));
@@ -61,14 +67,23 @@ nlohmann::json open_page(const std::string& url, int width, int height,
   }
   // Software WebGL2 through ANGLE's SwiftShader backend; no sandbox (CI runs as root); a
   // generous virtual-time budget lets the page finish before the DOM is dumped.
+  // A profile of its own per run: Chromium instances sharing one refuse to start side by side.
+  std::string profile_template = (std::filesystem::temp_directory_path() / "relrad-chromium-XXXXXX").string();
+  const char* profile = mkdtemp(profile_template.data());
+  if (!profile) {
+    ADD_FAILURE() << "cannot create a Chromium profile folder in " << std::filesystem::temp_directory_path();
+    return nullptr;
+  }
   std::ostringstream cmd;
-  cmd << binary << " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
+  cmd << binary << " --headless --user-data-dir=" << profile << " --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
       << " --no-first-run --disable-extensions --disable-background-networking"
       << " --disable-component-update --disable-sync --force-device-scale-factor=1 --hide-scrollbars"
       << " --window-size=" << width << "," << height << " --virtual-time-budget=60000"
       << (screenshot.empty() ? "" : " --screenshot=" + screenshot.string()) << " --dump-dom '" << url
       << "' 2>/dev/null";
   const CommandRun r = run(cmd.str());
+  std::error_code ec;
+  std::filesystem::remove_all(profile, ec);
   const std::string open = "<pre id=\"relrad-dump\">";
   const size_t begin = r.out.find(open);
   const size_t end = r.out.find("</pre>", begin == std::string::npos ? 0 : begin);

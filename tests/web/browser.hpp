@@ -21,8 +21,9 @@ CommandRun run(const std::string& command);
 inline const std::filesystem::path web_work = "web_work";
 /// `relrad ARGUMENTS --quiet` (the binary under test), stderr merged.
 std::string relrad_command(const std::string& arguments);
-/// examples/<scene> (e.g. "cornell_box/cornell_box.json") solved once per test run into
-/// web_work and exported as a viewer (exported_viewer); returns the solution file.
+/// examples/<scene> (e.g. "cornell_box/cornell_box.json") solved into web_work and exported as
+/// a viewer (exported_viewer), unless both are there already (ctest's fixture
+/// web_solve_examples makes them afresh); returns the solution file.
 std::filesystem::path solved_example(const std::string& scene);
 std::filesystem::path exported_viewer(const std::filesystem::path& solution);
 

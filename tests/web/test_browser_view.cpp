@@ -113,6 +113,11 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"cornell_blackbody_rest", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.0, "full"},
         Case{"cornell_beta0.5", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.5, "full"},
         Case{"cornell_beta0.9", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.9, "full"},
+        // The other modes of relrad view, at 0.9c.
+        Case{"cornell_beta0.9_geometry", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.9, "geometry"},
+        Case{"cornell_beta0.9_doppler", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.9, "doppler"},
+        Case{"cornell_beta0.9_searchlight", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.9, "searchlight"},
+        Case{"cornell_beta0.9_chang1996", "cornell_box/cornell_box_blackbody.json", "0.278,0.273,-0.8", "39.3", 256, 256, 0.9, "chang1996"},
         Case{"street_rest", "street/street.json", "0,1.7,-2", "60", 320, 180, 0.0, "full"},
         Case{"street_beta0.5", "street/street.json", "0,1.7,-2", "60", 320, 180, 0.5, "full"},
         Case{"street_beta0.8", "street/street.json", "0,1.7,-2", "60", 320, 180, 0.8, "full"}),

@@ -71,25 +71,38 @@ vec4 vertex_group(int vertex, int group) {
   return texelFetch(u_radiance, texel_of(vertex * u_groups + group), 0);
 }
 
+// The number of bin edges <= nm (binary search of u_edges).
+int edges_up_to(float nm) {
+  int lo = 0, hi = u_bins + 1;
+  while (lo < hi) {
+    int mid = (lo + hi) / 2;
+    if (texelFetch(u_edges, ivec2(mid, 0), 0).x <= nm) lo = mid + 1; else hi = mid;
+  }
+  return lo;
+}
+
 // XYZ (Y in cd m^-2) of the barycentric mix w.x ra + w.y rb + w.z rc of three vertices'
 // binned radiance seen at D: sum_i avg_i 683 D^-p (C(D^s e_i+1) - C(D^s e_i)), exact for
 // piecewise-constant spectra (ObservedRadiance::reflected_weights, without its table in D).
+// Only the bins whose image reaches into 360-830 nm are summed (one more on each side: their
+// weights are exactly 0, so rounding in the search cannot drop light).
 vec3 reflected_xyz(ivec3 v, vec3 w, float d) {
   float shift = u_shifts ? d : 1.0;
+  int first = max(0, edges_up_to(360.0 / shift) - 2);
+  int last = min(u_bins, edges_up_to(830.0 / shift) + 1);
   vec3 sum = vec3(0.0);
-  float lo_nm = shift * texelFetch(u_edges, ivec2(0, 0), 0).x;
+  float lo_nm = shift * texelFetch(u_edges, ivec2(first, 0), 0).x;
   Cumulative c_lo = cie_cumulative(lo_nm);
-  for (int j = 0; j < u_groups; ++j) {
-    vec4 r = w.x * vertex_group(v.x, j) + w.y * vertex_group(v.y, j) + w.z * vertex_group(v.z, j);
-    for (int l = 0; l < 4; ++l) {
-      int bin = 4 * j + l;
-      if (bin >= u_bins) break;
-      float hi_nm = shift * texelFetch(u_edges, ivec2(bin + 1, 0), 0).x;
-      Cumulative c_hi = cie_cumulative(hi_nm);
-      sum += r[l] * cie_integral(c_lo, c_hi, lo_nm);
-      c_lo = c_hi;
-      lo_nm = hi_nm;
-    }
+  vec4 r = vec4(0.0);
+  for (int bin = first; bin < last; ++bin) {
+    int j = bin / 4, l = bin - 4 * j;
+    if (bin == first || l == 0)
+      r = w.x * vertex_group(v.x, j) + w.y * vertex_group(v.y, j) + w.z * vertex_group(v.z, j);
+    float hi_nm = shift * texelFetch(u_edges, ivec2(bin + 1, 0), 0).x;
+    Cumulative c_hi = cie_cumulative(hi_nm);
+    sum += r[l] * cie_integral(c_lo, c_hi, lo_nm);
+    c_lo = c_hi;
+    lo_nm = hi_nm;
   }
   return LUMINOUS_EFFICACY * inverse_power(d, u_spectral_power) * sum;
 }
