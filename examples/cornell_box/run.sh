@@ -43,6 +43,10 @@ done
 rm -rf "$out/fly_in"
 "$relrad" fly "$out/cornell_box_blackbody.vtp" "$here/fly_in.json" -o "$out/fly_in" \
   --fov 39.3 --size 256x256 --tone filmic --exposure 1.5e-4 --fields --mp4 --fps 12
+# The interactive viewer in the browser (open out/cornell_box/viewer/index.html), starting at the
+# official camera, and the lit mesh for Blender, three.js or game engines.
+"$relrad" export "$out/cornell_box_blackbody.vtp" -o "$out/viewer/" "${pose[@]}"
+"$relrad" export "$out/cornell_box.vtp" -o "$out/cornell_box.glb"
 if ((update_images)); then
   small=(--size 256x256 --spp 4 -q)
   mkdir -p "$here/images"
@@ -56,5 +60,11 @@ if ((update_images)); then
   "$relrad" view "$out/cornell_box_blackbody.vtp" "${pose[@]}" "${small[@]}" \
     -o "$here/images/blackbody_rest.png"
   cp "$out/fly_in/frame_000024.png" "$here/images/fly_in_frame24.png"
+  # The viewer inside the box at 0.5c, its own exposure, in headless Chromium (software GL).
+  chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+    --user-data-dir="$(mktemp -d)" --force-device-scale-factor=1 --hide-scrollbars \
+    --window-size=560,350 --virtual-time-budget=30000 --screenshot="$here/images/interactive.png" \
+    "file://$out/viewer/index.html?pos=0.278,0.273,0.05&beta=0,0,0.5&forward=0,0,1&up=0,1,0&fov=90&exposure=self&size=560x350" \
+    2>/dev/null
 fi
 echo "relrad: Cornell box results in $out"

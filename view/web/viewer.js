@@ -442,8 +442,8 @@ class Renderer {
 
 // ---------------------------------------------------------------------------------------------
 // URL parameters: pos, beta, forward, up, fov, mode, exposure (number | rest | self), tone,
-// size=WxH, cube (face size), ui=0 (no overlay or controls), dump=xyz (write XYZ, regions and
-// timings as JSON into <pre id="relrad-dump"> for tests).
+// size=WxH, cube (face size), ui=0 (no overlay or controls), dump=xyz|timing (write XYZ,
+// regions and timings, or timings only, as JSON into <pre id="relrad-dump"> for tests).
 function parseParams(header) {
   const q = new URLSearchParams(location.search);
   const vec = (name, fallback) => {
@@ -501,32 +501,62 @@ function start() {
                 fovDeg: params.fovDeg, mode: params.mode, curve: params.curve, exposure: 1};
   if (params.dump) return dump(renderer, view, params, w, h);
   interactive(renderer, view, params, canvas);
+  // Without a size parameter the canvas follows the window.
+  if (!params.size)
+    window.addEventListener('resize', () => {
+      canvas.width = window.innerWidth;
+      canvas.height = window.innerHeight;
+      canvas.style.width = canvas.width + 'px';
+      canvas.style.height = canvas.height + 'px';
+      canvas.dispatchEvent(new Event('relrad-redraw'));
+    });
 }
 
-// Test output: the absolute XYZ, the planar region per pixel, the exposures and frame times.
+// The GPU (or software rasteriser) behind the context, where the browser tells it.
+function rendererName(gl) {
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+}
+
+// Mean time of n display frames on the canvas, ms: each ends with a 1-pixel read-back, which
+// waits for the GPU, so the figure includes the GPU's work (not only the JS that issues it).
+function timeFrames(renderer, view, w, h, n) {
+  const gl = renderer.gl, px = new Uint8Array(4);
+  const frame = () => {
+    renderer.draw(view, null, w, h, 0);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  };
+  frame();  // warm-up: shader compilation, texture upload
+  const t0 = performance.now();
+  for (let i = 0; i < n; ++i) frame();
+  return (performance.now() - t0) / n;
+}
+
+// Test output (dump=xyz): the absolute XYZ, the planar region per pixel, the exposures and frame
+// times; dump=timing: the timings alone (for large sizes).
 function dump(renderer, view, params, w, h) {
   const gl = renderer.gl;
+  view.exposure = exposureFor(renderer, view, params, w, h);
+  renderer.cubeEye = null;
   let t0 = performance.now();
   renderer.updateCube(view.eye);
   renderer.readFloat(view, 1, 1, 1);
-  const cubeMs = performance.now() - t0;
-  const xyz = renderer.readFloat(view, w, h, 1);
-  t0 = performance.now();
-  const repeats = 3;
-  for (let i = 0; i < repeats; ++i) renderer.readFloat(view, w, h, 1);
-  const frameMs = (performance.now() - t0) / repeats;
-  const regions = renderer.readFloat(view, w, h, 2);
-  const pick = (px, c) => Array.from({length: w * h}, (_, i) => px[4 * i + c]);
   const out = {
-    width: w, height: h, cube_size: renderer.cubeSize, renderer: gl.getParameter(gl.RENDERER),
-    cube_ms: cubeMs, frame_ms: frameMs,
-    exposure_rest: renderer.autoExposure(view, w, h, true), exposure_self: renderer.autoExposure(view, w, h, false),
-    x: pick(xyz, 0), y: pick(xyz, 1), z: pick(xyz, 2), region: pick(regions, 0),
+    width: w, height: h, cube_size: renderer.cubeSize, renderer: rendererName(gl),
+    faces: renderer.scene.header.faces, bins: renderer.scene.header.bins,
+    cube_ms: performance.now() - t0, frame_ms: timeFrames(renderer, view, w, h, 3),
+    exposure: view.exposure,
   };
-  // The screenshot of the same pose: the display pass on the canvas.
-  view.exposure = exposureFor(renderer, view, params, w, h);
+  if (params.dump === 'xyz') {
+    const xyz = renderer.readFloat(view, w, h, 1), regions = renderer.readFloat(view, w, h, 2);
+    const pick = (px, c) => Array.from({length: w * h}, (_, i) => px[4 * i + c]);
+    Object.assign(out, {
+      exposure_rest: renderer.autoExposure(view, w, h, true), exposure_self: renderer.autoExposure(view, w, h, false),
+      x: pick(xyz, 0), y: pick(xyz, 1), z: pick(xyz, 2), region: pick(regions, 0),
+    });
+  }
+  // What a screenshot of the same page shows: the display pass on the canvas.
   renderer.draw(view, null, w, h, 0);
-  out.exposure = view.exposure;
   const pre = document.createElement('pre');
   pre.id = 'relrad-dump';
   pre.textContent = JSON.stringify(out);
@@ -564,6 +594,7 @@ function interactive(renderer, view, params, canvas) {
   exposureSelect.value = exposureSetting;
   let dirty = true, poseChanged = true, lastExposure = 1;
   const changed = (pose) => { dirty = true; poseChanged = poseChanged || pose; };
+  canvas.addEventListener('relrad-redraw', () => changed(true));
 
   const updateBeta = () => {
     if (!along.checked && V.norm(view.beta) > 0) fixedDirection = V.unit(view.beta);
