@@ -42,6 +42,7 @@ int run_export(const ExportArgs& args) {
     if (!dir.empty() && std::mismatch(dir.begin(), dir.end(), in.begin(), in.end()).first == dir.end())
       throw OutputError(args.output.string() + ": holds the input " + args.solution.string() +
                         "; export to another folder");
+    check_web_viewer_target(args.output);
   } else {
     check_output_path(args.output, inputs);
     check_output_writable(args.output);

@@ -20,7 +20,7 @@ const RELRAD_COLOUR_GLSL = `
 //   u_cie      RGBA32F 471 x 3 at l = 360 + i nm: row 0 the running integral C(l) of the CMFs
 //              from 360 nm, row 1 the CMFs (cie.hpp: cie_cumulative, cie_xyz_bar), row 2 the
 //              integral from l to 830 nm
-//   u_edges    R32F (bins + 1) x 1: bin edges, nm
+//   u_edges    R32F: bin edges, nm, edge i at texel i (rows of u_tex_width)
 //   u_radiance RGBA32F: vertex v's bins 4j..4j+3 at texel v * u_groups + j (row-major, width
 //              u_tex_width), W m^-2 sr^-1 nm^-1
 //   u_emission RGBA32F width u_tex_width: emitters' G(D) tables, node n at texel n
@@ -76,7 +76,7 @@ int edges_up_to(float nm) {
   int lo = 0, hi = u_bins + 1;
   while (lo < hi) {
     int mid = (lo + hi) / 2;
-    if (texelFetch(u_edges, ivec2(mid, 0), 0).x <= nm) lo = mid + 1; else hi = mid;
+    if (texelFetch(u_edges, texel_of(mid), 0).x <= nm) lo = mid + 1; else hi = mid;
   }
   return lo;
 }
@@ -91,14 +91,14 @@ vec3 reflected_xyz(ivec3 v, vec3 w, float d) {
   int first = max(0, edges_up_to(360.0 / shift) - 2);
   int last = min(u_bins, edges_up_to(830.0 / shift) + 1);
   vec3 sum = vec3(0.0);
-  float lo_nm = shift * texelFetch(u_edges, ivec2(first, 0), 0).x;
+  float lo_nm = shift * texelFetch(u_edges, texel_of(first), 0).x;
   Cumulative c_lo = cie_cumulative(lo_nm);
   vec4 r = vec4(0.0);
   for (int bin = first; bin < last; ++bin) {
     int j = bin / 4, l = bin - 4 * j;
     if (bin == first || l == 0)
       r = w.x * vertex_group(v.x, j) + w.y * vertex_group(v.y, j) + w.z * vertex_group(v.z, j);
-    float hi_nm = shift * texelFetch(u_edges, ivec2(bin + 1, 0), 0).x;
+    float hi_nm = shift * texelFetch(u_edges, texel_of(bin + 1), 0).x;
     Cumulative c_hi = cie_cumulative(hi_nm);
     sum += r[l] * cie_integral(c_lo, c_hi, lo_nm);
     c_lo = c_hi;

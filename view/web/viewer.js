@@ -304,7 +304,7 @@ class Renderer {
     }
     this.textures = {
       u_cie: dataTexture(gl, cie, 4, 471, false),
-      u_edges: dataTexture(gl, new Float32Array(h.bin_edges_nm), 1, 4096, false),
+      u_edges: dataTexture(gl, new Float32Array(h.bin_edges_nm), 1, TEX_WIDTH, false),
       u_radiance: dataTexture(gl, packGroups(a.vertex_radiance, h.vertices, h.bins), 4, TEX_WIDTH, false),
       u_emission: dataTexture(gl, padTo4(a.emission.length ? a.emission : new Float32Array(3), 3), 4, TEX_WIDTH, false),
       u_materials: dataTexture(gl, materials, 4, n, false),

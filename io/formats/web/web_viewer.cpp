@@ -29,6 +29,11 @@ bool replaceable(const std::filesystem::path& dir) {
   return std::filesystem::is_empty(dir, ec) || std::filesystem::exists(dir / marker_name, ec);
 }
 
+/// dir without a trailing separator ("out/viewer/" names the folder "out/viewer").
+std::filesystem::path folder_name(const std::filesystem::path& dir) {
+  return dir.has_filename() ? dir : dir.parent_path();
+}
+
 }  // namespace
 
 std::span<const WebAsset> web_assets() { return assets; }
@@ -52,10 +57,10 @@ std::string web_scene_script(std::span<const std::uint8_t> container) {
          base64_encode(container) + "\");\n";
 }
 
-void write_web_viewer(const std::filesystem::path& dir, std::span<const std::uint8_t> container) {
+void check_web_viewer_target(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path target = dir.has_filename() ? dir : dir.parent_path();
+  const fs::path target = folder_name(dir);
   if (fs::exists(target, ec) && !replaceable(target))
     throw OutputError(target.string() +
                       ": exists and is not an empty folder or an earlier relrad export; "
@@ -63,6 +68,14 @@ void write_web_viewer(const std::filesystem::path& dir, std::span<const std::uin
   const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   if (!fs::is_directory(parent, ec))
     throw OutputError(target.string() + ": folder " + parent.string() + " does not exist");
+}
+
+void write_web_viewer(const std::filesystem::path& dir, std::span<const std::uint8_t> container) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  check_web_viewer_target(dir);
+  const fs::path target = folder_name(dir);
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   const fs::path temporary = temporary_path_for(target);
   try {
     if (!fs::create_directory(temporary, ec) || ec)

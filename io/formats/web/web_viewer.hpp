@@ -31,4 +31,8 @@ std::string web_scene_script(std::span<const std::uint8_t> container);
 /// marker), so no other folder is ever deleted; otherwise OutputError.
 void write_web_viewer(const std::filesystem::path& dir, std::span<const std::uint8_t> container);
 
+/// Throws OutputError now, before long work, if write_web_viewer could not write dir: its parent
+/// folder is missing, or dir exists and may not be replaced.
+void check_web_viewer_target(const std::filesystem::path& dir);
+
 }  // namespace relrad
