@@ -57,13 +57,13 @@ std::string chromium() {
   return run(binary + " --version").exit_code == 0 ? binary : std::string();
 }
 
-nlohmann::json open_page(const std::string& url, int width, int height,
-                         const std::filesystem::path& screenshot) {
+std::string open_page_dom(const std::string& url, int width, int height,
+                          const std::filesystem::path& screenshot) {
   const std::string binary = chromium();
   if (binary.empty()) {
     ADD_FAILURE() << "headless Chromium is needed for the browser tests: apt-get install chromium "
                      "(or set RELRAD_CHROMIUM); run ctest -LE browser to leave them out";
-    return nullptr;
+    return {};
   }
   // Software WebGL2 through ANGLE's SwiftShader backend; no sandbox (CI runs as root); a
   // generous virtual-time budget lets the page finish before the DOM is dumped.
@@ -72,7 +72,7 @@ nlohmann::json open_page(const std::string& url, int width, int height,
   const char* profile = mkdtemp(profile_template.data());
   if (!profile) {
     ADD_FAILURE() << "cannot create a Chromium profile folder in " << std::filesystem::temp_directory_path();
-    return nullptr;
+    return {};
   }
   std::ostringstream cmd;
   cmd << binary << " --headless --user-data-dir=" << profile << " --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
@@ -84,6 +84,18 @@ nlohmann::json open_page(const std::string& url, int width, int height,
   const CommandRun r = run(cmd.str());
   std::error_code ec;
   std::filesystem::remove_all(profile, ec);
+  if (r.exit_code != 0) {
+    ADD_FAILURE() << "Chromium failed on " << url << " (exit " << r.exit_code << "):\n" << r.out.substr(0, 4000);
+    return {};
+  }
+  return r.out;
+}
+
+nlohmann::json open_page(const std::string& url, int width, int height,
+                         const std::filesystem::path& screenshot) {
+  const std::string dom = open_page_dom(url, width, height, screenshot);
+  if (dom.empty()) return nullptr;
+  const CommandRun r{0, dom};
   const std::string open = "<pre id=\"relrad-dump\">";
   const size_t begin = r.out.find(open);
   const size_t end = r.out.find("</pre>", begin == std::string::npos ? 0 : begin);

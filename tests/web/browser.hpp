@@ -38,6 +38,11 @@ std::string chromium();
 nlohmann::json open_page(const std::string& url, int width, int height,
                          const std::filesystem::path& screenshot = {});
 
+/// The same without a dump: the page's DOM after it has run (empty, with ADD_FAILURE, if
+/// Chromium failed).
+std::string open_page_dom(const std::string& url, int width, int height,
+                          const std::filesystem::path& screenshot = {});
+
 /// Per-pixel CIE XYZ, row-major from the top-left, Y in cd m^-2.
 struct XyzImage {
   int width = 0, height = 0;

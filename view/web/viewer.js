@@ -684,7 +684,10 @@ function interactive(renderer, view, params, canvas) {
       const dCentre = b.gamma * (1 - V.dot(view.beta, V.unit(view.forward)));
       $('overlay').textContent =
         `beta ${b.speed.toFixed(3)}  gamma ${b.gamma.toFixed(3)}  D(centre) ${dCentre.toFixed(4)}\n` +
-        `mode ${view.mode}  exposure ${view.exposure.toPrecision(3)} per cd/m^2  frame ${frameMs.toFixed(1)} ms`;
+        `mode ${view.mode}  exposure ${view.exposure.toPrecision(3)} per cd/m^2  frame ${frameMs.toFixed(1)} ms` +
+        // relrad view refuses such a speed; here the grid's missing wavelengths count as zero.
+        (b.speed > header.max_beta_supported ? `\nbeyond the solution's max_beta ${header.max_beta_supported.toFixed(3)}: ` +
+          'wavelengths outside its grid count as zero (relrad view --truncate)' : '');
     }
     requestAnimationFrame(frame);
   };
