@@ -55,7 +55,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CIE_CSV})
 
 # The browser viewer (view/web/: HTML and plain WebGL2 JavaScript, no third-party code) is
 # compiled in as byte arrays, so `relrad export` writes it without the source tree.
-set(WEB_FILES index.html viewer.js colour.js colour_check.html)
+set(WEB_FILES index.html viewer.js renderer.js colour.js colour_check.html)
 set(WEB_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/web_assets.inc)
 set(web_arrays "")
 set(web_table "")

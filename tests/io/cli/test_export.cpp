@@ -57,13 +57,13 @@ class ExportCli : public ::testing::Test {
 TEST_F(ExportCli, WritesTheWholeViewerFolderAndReplacesAnEarlierExport) {
   const CliRun r = relrad("export " + path("s.vtp") + " -o " + path("viewer") + "/ --position 0,0,0.2 -q");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"index.html", "viewer.js", "colour.js", "colour_check.html", "scene.js", "relrad-viewer.txt"})
+  for (const char* f : {"index.html", "viewer.js", "renderer.js", "colour.js", "colour_check.html", "scene.js", "relrad-viewer.txt"})
     EXPECT_TRUE(fs::is_regular_file(dir / "viewer" / f)) << f;
   std::ifstream scene(dir / "viewer" / "scene.js");
   std::string text((std::istreambuf_iterator<char>(scene)), {});
   EXPECT_NE(text.find("relradScene(\"UkVMUkFEVzE"), std::string::npos);  // base64 of "RELRADW1"
   // The page loads only files beside it: no network, no CDN.
-  for (const char* f : {"index.html", "viewer.js", "colour.js"}) {
+  for (const char* f : {"index.html", "viewer.js", "renderer.js", "colour.js"}) {
     std::ifstream in(dir / "viewer" / f);
     std::string page((std::istreambuf_iterator<char>(in)), {});
     EXPECT_EQ(page.find("http"), std::string::npos) << f;
