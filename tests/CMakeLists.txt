@@ -18,8 +18,10 @@ function(relrad_test_suite folder library)
   if(folder STREQUAL "io")
     add_dependencies(test_${folder} relrad)
   endif()
+  # Further arguments are test properties of every test of the suite (e.g. LABELS browser).
+  set(properties TIMEOUT 600 ${ARGN})
   gtest_discover_tests(test_${folder} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 relrad_test_suite(mesh relrad_mesh)
@@ -53,3 +55,17 @@ foreach(src IN LISTS bench_sources)
   target_compile_definitions(${name} PRIVATE RELRAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 target_sources(make_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/reference_tracer.cpp)
+
+# Browser tests (tests/web/): the exported viewer in headless Chromium with software WebGL2.
+# Labelled "browser"; they need Debian's chromium (.ci/run installs it) and fail without it.
+# The example scenes are solved and exported once, by a fixture, for all of them.
+relrad_test_suite(web relrad_io LABELS browser FIXTURES_REQUIRED web_examples)
+if(TARGET test_web)
+  add_dependencies(test_web relrad)
+  add_test(NAME web_solve_examples
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/solve_examples.sh $<TARGET_FILE:relrad>
+                   ${PROJECT_SOURCE_DIR}/examples web_work
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(web_solve_examples PROPERTIES FIXTURES_SETUP web_examples LABELS browser
+                                                     TIMEOUT 600)
+endif()
