@@ -19,6 +19,16 @@ struct Material {
   std::optional<Spectrum> emission;
 };
 
+/// The accuracy a scene file asks of the solve ("solver" in the scene JSON): unset ones keep
+/// SolverOptions' defaults, and `relrad solve`'s options override them (apply in solver.hpp).
+struct SceneSolverSettings {
+  std::optional<double> link_threshold;  // SolverOptions::refine_epsilon, dimensionless
+  std::optional<int> refine_rounds;
+  std::optional<double> refine_jump;     // SolverOptions::element_epsilon, dimensionless
+  std::optional<double> min_element_m;   // m
+  std::optional<int> max_elements;
+};
+
 /// Every surface and light at rest in the scene frame. Lengths in m.
 struct Scene {
   std::vector<Material> materials;
@@ -27,6 +37,7 @@ struct Scene {
   /// The fastest observer the grid was built for.
   double max_beta = 0.9;
   MeshingReport meshing;
+  SceneSolverSettings solver;
   /// Non-fatal findings (extrapolated spectra, no emitter, ...), one line each.
   std::vector<std::string> warnings;
   /// Where the scene came from, for output metadata.

@@ -383,4 +383,17 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   return solution;
 }
 
+SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettings& scene,
+                                  const std::function<bool(const char*)>& overridden) {
+  auto take = [&](const char* name, const auto& value, auto& field) {
+    if (value && !overridden(name)) field = *value;
+  };
+  take("link_threshold", scene.link_threshold, options.refine_epsilon);
+  take("refine_rounds", scene.refine_rounds, options.refine_rounds);
+  take("refine_jump", scene.refine_jump, options.element_epsilon);
+  take("min_element_m", scene.min_element_m, options.min_element_m);
+  take("max_elements", scene.max_elements, options.max_elements);
+  return options;
+}
+
 }  // namespace relrad

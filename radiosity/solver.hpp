@@ -84,6 +84,22 @@ struct SolverOptions {
   std::function<void(const char* phase, double fraction)> progress;
 };
 
+/// Accepted range of one accuracy setting: the command line and the scene file check the same.
+struct SettingRange {
+  double min, max;
+};
+inline constexpr SettingRange link_threshold_range{1e-6, 1.0};
+inline constexpr SettingRange refine_rounds_range{0, 8};
+inline constexpr SettingRange refine_jump_range{1e-4, 10.0};
+inline constexpr SettingRange min_element_range_m{0.0, 1e6};
+inline constexpr SettingRange max_elements_range{1, 10000000};
+
+/// options with the scene file's accuracy settings in place of the fields that are not
+/// overridden (given on the command line, say): overridden(name) tells, for the names
+/// "link_threshold", "refine_rounds", "refine_jump", "min_element_m", "max_elements".
+SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettings& scene,
+                                  const std::function<bool(const char*)>& overridden);
+
 /// Solve the scene: form factors (hierarchical links with clustering, exact visibility by ray
 /// casting), then Jacobi iterations of gathering over the links, then vertex reconstruction.
 /// Output is bitwise identical for any thread count with the same seed.

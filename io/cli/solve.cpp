@@ -1,5 +1,7 @@
 // relrad solve SCENE.json -o SOLUTION.vtp: the offline lighting precompute.
 #include <filesystem>
+#include <map>
+#include <string>
 #include <iostream>
 #include <memory>
 
@@ -20,6 +22,9 @@ struct SolveArgs {
   std::filesystem::path scene;
   std::filesystem::path output;
   SolverOptions solver;
+  /// The accuracy options given on the command line, by scene-file key: they override the
+  /// scene's "solver" settings.
+  std::map<std::string, CLI::Option*> accuracy_options;
   bool quiet = false;
   bool record_run = false;
 };
@@ -62,18 +67,20 @@ int run_solve(const SolveArgs& args) {
   Diagnostics diagnostics;
   Scene scene = load_scene(args.scene, diagnostics);
   if (!args.quiet) diagnostics.print(std::cerr);
-  check_memory("solving " + args.scene.string(),
-               solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
-                            args.solver.refine_epsilon));
 
   ProgressBar progress(args.quiet);
-  SolverOptions options = args.solver;
+  SolverOptions options = with_scene_settings(args.solver, scene.solver, [&args](const char* key) {
+    const auto it = args.accuracy_options.find(key);
+    return it != args.accuracy_options.end() && it->second->count() > 0;
+  });
+  check_memory("solving " + args.scene.string(),
+               solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
+                            options.refine_epsilon));
   // Subdivision rounds are checked as they come, with the elements they will have: a bound
   // made up front (4x a round) would refuse solves that fit, as most rounds grow far less.
   const int bins = scene.grid.bins();
-  options.before_round = [&args, bins](int elements, int vertices) {
-    std::vector<MemoryItem> items = solve_memory(elements, vertices, bins,
-                                                 args.solver.refine_epsilon);
+  options.before_round = [&args, bins, epsilon = options.refine_epsilon](int elements, int vertices) {
+    std::vector<MemoryItem> items = solve_memory(elements, vertices, bins, epsilon);
     for (MemoryItem& item : items) item.setting = "--refine-rounds or --max-elements (or raise --refine-jump)";
     check_memory("subdivision round of " + args.scene.string() + " (" +
                      std::to_string(elements) + " elements)",
@@ -107,30 +114,31 @@ CommandAction add_solve_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-iterations", args->solver.max_iterations, "Iteration cap")
       ->check(CLI::Range(1, 100000));
-  app.add_option("--link-threshold", args->solver.refine_epsilon,
+  auto& given = args->accuracy_options;
+  given["link_threshold"] = app.add_option("--link-threshold", args->solver.refine_epsilon,
                  "Link refinement threshold, relative to the scene's mean radiosity: smaller is "
                  "more accurate and makes more links")
-      ->check(CLI::Range(1e-6, 1.0))
+      ->check(CLI::Range(link_threshold_range.min, link_threshold_range.max))
       ->capture_default_str();
-  app.add_option("--refine-rounds", args->solver.refine_rounds,
+  given["refine_rounds"] = app.add_option("--refine-rounds", args->solver.refine_rounds,
                  "Element subdivision rounds: after each, elements whose radiosity jumps to a "
                  "neighbour's by more than --refine-jump are split in four (0 = the meshing's "
                  "patches are the elements)")
-      ->check(CLI::Range(0, 8))
+      ->check(CLI::Range(refine_rounds_range.min, refine_rounds_range.max))
       ->capture_default_str();
-  app.add_option("--refine-jump", args->solver.element_epsilon,
+  given["refine_jump"] = app.add_option("--refine-jump", args->solver.element_epsilon,
                  "Radiosity jump between neighbouring elements that splits them, relative to the "
                  "scene's mean radiosity")
-      ->check(CLI::Range(1e-4, 10.0))
+      ->check(CLI::Range(refine_jump_range.min, refine_jump_range.max))
       ->capture_default_str();
-  app.add_option("--min-element", args->solver.min_element_m,
+  given["min_element_m"] = app.add_option("--min-element", args->solver.min_element_m,
                  "Elements whose bounding-box diagonal is below this (m) are not split; 0: 0.1% "
                  "of the scene's bounding-box diagonal")
-      ->check(CLI::Range(0.0, 1e6))
+      ->check(CLI::Range(min_element_range_m.min, min_element_range_m.max))
       ->capture_default_str();
-  app.add_option("--max-elements", args->solver.max_elements,
+  given["max_elements"] = app.add_option("--max-elements", args->solver.max_elements,
                  "No subdivision round that would make more elements than this")
-      ->check(CLI::Range(1, 10000000))
+      ->check(CLI::Range(max_elements_range.min, max_elements_range.max))
       ->capture_default_str();
   app.add_flag("-q,--quiet", args->quiet, "No progress bar and no report");
   app.add_flag("--record-run", args->record_run,

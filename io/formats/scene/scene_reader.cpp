@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/formats/scene/scene_reader_detail.hpp"
+#include "radiosity/solver.hpp"
 
 namespace relrad {
 
@@ -17,12 +18,13 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   const JsonNode root{&root_value, ""};
   if (!m_checker.expect_object(root)) return;
   m_checker.check_keys(root, {"format_version", "description", "wavelengths", "meshing",
-                              "spectra", "materials", "shapes"});
+                              "solver", "spectra", "materials", "shapes"});
   read_version(root);
   m_checker.string(root, "description", false);
   scene.grid = read_grid(root);
   scene.max_beta = scene.grid.max_beta_supported();
   const MeshingChoice meshing = apply_meshing_override(read_meshing(root));
+  scene.solver = read_solver(root);
   if (const auto spectra = m_checker.member(root, "spectra", false))
     m_spectra.read_library(*spectra);
   read_materials(root, scene);
@@ -109,6 +111,21 @@ MeshingChoice SceneReader::read_meshing(const JsonNode& root) {
   if (const auto angle = m_checker.number(*node, "sharp_angle_deg", false, between(0.0, 180.0)))
     choice.options.sharp_angle_deg = *angle;
   return choice;
+}
+
+SceneSolverSettings SceneReader::read_solver(const JsonNode& root) {
+  SceneSolverSettings settings;
+  const auto node = m_checker.member(root, "solver", false);
+  if (!node || !m_checker.expect_object(*node)) return settings;
+  m_checker.check_keys(*node, {"link_threshold", "refine_rounds", "refine_jump", "min_element_m",
+                               "max_elements"});
+  auto range = [](SettingRange r) { return between(r.min, r.max); };
+  settings.link_threshold = m_checker.number(*node, "link_threshold", false, range(link_threshold_range));
+  settings.refine_rounds = m_checker.integer(*node, "refine_rounds", false, range(refine_rounds_range));
+  settings.refine_jump = m_checker.number(*node, "refine_jump", false, range(refine_jump_range));
+  settings.min_element_m = m_checker.number(*node, "min_element_m", false, range(min_element_range_m));
+  settings.max_elements = m_checker.integer(*node, "max_elements", false, range(max_elements_range));
+  return settings;
 }
 
 // The caller's meshing in place of the file's (which read_meshing has checked all the same).

@@ -49,6 +49,7 @@ class SceneReader {
   void read_version(const JsonNode& root);
   WavelengthGrid read_grid(const JsonNode& root);
   MeshingChoice read_meshing(const JsonNode& root);
+  SceneSolverSettings read_solver(const JsonNode& root);
   MeshingChoice apply_meshing_override(MeshingChoice file_choice);
   void read_materials(const JsonNode& root, Scene& scene);
   void read_shapes(const JsonNode& root);

@@ -59,6 +59,31 @@ TEST(SolveCli, SubdivisionSplitsElementsAndRecordsTheirPatches) {
   fs::remove_all(dir);
 }
 
+// The scene file's "solver" section sets the accuracy; an option given on the command line
+// overrides the same setting and leaves the others.
+TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
+  const fs::path dir = folder("scene_settings");
+  std::string scene = box_scene;
+  scene.replace(scene.find(R"("meshing")"), 0,
+                R"("solver": {"refine_rounds": 2, "refine_jump": 0.05, "min_element_m": 0.02}, )");
+  write_bytes(dir / "box.json", scene);
+  write_bytes(dir / "plain.json", box_scene);
+  auto solve = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
+    const auto r = run_relrad("solve -q " + (dir / scene_name).string() + " -o " +
+                              (dir / out).string() + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read_solution(dir / out).scene.mesh.face_count();
+  };
+  const int plain = solve("plain.json", "plain.vtp", "");
+  const int from_scene = solve("box.json", "scene.vtp", "");
+  const int from_options = solve("plain.json", "options.vtp",
+                                 " --refine-rounds 2 --refine-jump 0.05 --min-element 0.02");
+  EXPECT_GT(from_scene, plain);
+  EXPECT_EQ(from_scene, from_options) << "the scene's settings are the options' settings";
+  EXPECT_EQ(solve("box.json", "overridden.vtp", " --refine-rounds 0"), plain);
+  fs::remove_all(dir);
+}
+
 TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
   // 400 patches fit in 30 MB (links about 3 MB), and so does the first round (about 1,600
   // elements, 13 MB); splitting nearly every element again makes about 6,600 by the second round,
