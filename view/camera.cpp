@@ -10,37 +10,54 @@ namespace relrad {
 
 namespace {
 
+/// The unnormalised S' forward direction of spec (spec.beta must be < 1).
+Eigen::Vector3d spec_forward(const CameraSpec& spec, const Aberration& aberration) {
+  if (!spec.look_at_m) return spec.forward;
+  return aberration.view_to_observer((*spec.look_at_m - spec.position_m).normalized());
+}
+
+/// Whether up has a part orthogonal to the unit forward; 1e-9 of the up hint's length: below
+/// that its orthogonal part is rounding noise.
+bool up_usable(const Eigen::Vector3d& up, const Eigen::Vector3d& forward) {
+  return (up - up.dot(forward) * forward).norm() > 1e-9 * up.norm();
+}
+
 const CameraSpec& validated(const CameraSpec& spec) {
-  if (!(spec.vertical_fov_deg > 0.0 && spec.vertical_fov_deg < 180.0)) {
-    throw std::invalid_argument("Camera: vertical_fov_deg must be in (0, 180)");
-  }
-  if (spec.width < 1 || spec.height < 1) throw std::invalid_argument("Camera: empty film");
-  if (spec.samples_per_pixel < 1) throw std::invalid_argument("Camera: samples_per_pixel < 1");
-  if (!(spec.beta.squaredNorm() < 1.0)) throw std::invalid_argument("Camera: |beta| >= 1");
+  if (const auto problem = camera_spec_problem(spec))
+    throw std::invalid_argument("Camera: " + problem->field + ": " + problem->reason);
   return spec;
 }
 
 }  // namespace
+
+std::optional<CameraSpecProblem> camera_spec_problem(const CameraSpec& spec) {
+  if (!(spec.vertical_fov_deg > 0.0 && spec.vertical_fov_deg < 180.0))
+    return CameraSpecProblem{"vertical_fov_deg", "must be in (0, 180) degrees"};
+  if (spec.width < 1 || spec.height < 1) return CameraSpecProblem{"film", "empty film"};
+  if (spec.samples_per_pixel < 1) return CameraSpecProblem{"samples_per_pixel", "must be >= 1"};
+  if (!spec.beta.allFinite() || !(spec.beta.squaredNorm() < 1.0))
+    return CameraSpecProblem{"beta", "|beta| must be < 1 (the speed of light is 1)"};
+  if (!spec.position_m.allFinite() || !spec.forward.allFinite() || !spec.up.allFinite() ||
+      (spec.look_at_m && !spec.look_at_m->allFinite()))
+    return CameraSpecProblem{"position_m", "position and directions must be finite"};
+  if (spec.look_at_m && !((*spec.look_at_m - spec.position_m).norm() > 0.0))
+    return CameraSpecProblem{"look_at_m", "the point looked at must differ from the position"};
+  const Eigen::Vector3d forward = spec_forward(spec, Aberration(spec.beta));
+  if (!(forward.norm() > 0.0) || !forward.allFinite())
+    return CameraSpecProblem{"forward", "the forward direction must not be zero"};
+  if (!(spec.up.norm() > 0.0)) return CameraSpecProblem{"up", "the up direction must not be zero"};
+  if (!up_usable(spec.up, forward.normalized()))
+    return CameraSpecProblem{"up", "the up direction must not be parallel to the forward direction"};
+  return std::nullopt;
+}
 
 Camera::Camera(const CameraSpec& spec)
     : m_spec(validated(spec)),
       m_frame(spec.beta, Event{spec.time_s, spec.position_m}),
       m_aberration(spec.beta),
       m_sampler(spec.samples_per_pixel, spec.seed) {
-  Eigen::Vector3d forward = spec.forward;
-  if (spec.look_at_m) {
-    const Eigen::Vector3d to_target = *spec.look_at_m - spec.position_m;
-    if (to_target.norm() == 0.0) throw std::invalid_argument("Camera: look_at_m == position_m");
-    forward = m_aberration.view_to_observer(to_target.normalized());
-  }
-  if (forward.norm() == 0.0) throw std::invalid_argument("Camera: zero forward direction");
-  m_forward = forward.normalized();
-  const Eigen::Vector3d up = spec.up - spec.up.dot(m_forward) * m_forward;
-  // 1e-9 of the up hint's length: below that its orthogonal part is rounding noise.
-  if (!(up.norm() > 1e-9 * spec.up.norm())) {
-    throw std::invalid_argument("Camera: up is zero or parallel to the forward direction");
-  }
-  m_up = up.normalized();
+  m_forward = spec_forward(spec, m_aberration).normalized();
+  m_up = (spec.up - spec.up.dot(m_forward) * m_forward).normalized();
   m_right = m_forward.cross(m_up);
   m_tan_half_fov = std::tan(0.5 * spec.vertical_fov_deg * std::numbers::pi / 180.0);
 }

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -36,6 +37,17 @@ struct CameraSpec {
   /// Seed of the pixel jitter; the image is a pure function of it.
   std::uint64_t seed = 0;
 };
+
+/// Why a CameraSpec cannot make a camera: the field at fault ("vertical_fov_deg", "film",
+/// "samples_per_pixel", "beta", "look_at_m", "forward", "up") and the reason in words.
+struct CameraSpecProblem {
+  std::string field;
+  std::string reason;
+};
+
+/// The first problem of spec, or nullopt when Camera(spec) succeeds. Lets callers name the
+/// option or file key at fault before any work, instead of catching the constructor's error.
+std::optional<CameraSpecProblem> camera_spec_problem(const CameraSpec& spec);
 
 /// One camera sample: the viewing direction in S' (what the pixel shows), the scene-frame
 /// viewing direction to trace from position_m, and the Doppler factor D = lambda' / lambda of

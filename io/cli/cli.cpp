@@ -1,10 +1,14 @@
 #include "io/cli/cli.hpp"
 
+#include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include "io/diagnostics.hpp"
+#include "io/guards/run_files.hpp"
 #include "io/guards/signals.hpp"
 
 namespace relrad {
@@ -12,6 +16,25 @@ namespace relrad {
 namespace {
 
 void add_version(CLI::App& app) { app.set_version_flag("--version", "relrad " RELRAD_VERSION); }
+
+/// Every number of a floating-point option must be finite: CLI11 reads "inf", "nan" and
+/// "1e999" as doubles, and no relrad option means them. One check for all options, so that a
+/// new option cannot forget it.
+void refuse_non_finite(const CLI::App& command) {
+  for (const CLI::Option* option : command.get_options()) {
+    if (option->get_type_name().find("FLOAT") == std::string::npos) continue;
+    for (const std::string& result : option->results()) {
+      std::stringstream pieces(result);
+      for (std::string piece; std::getline(pieces, piece, ',');) {
+        char* end = nullptr;
+        const double value = std::strtod(piece.c_str(), &end);
+        if (end != piece.c_str() && !std::isfinite(value))
+          throw CLI::ValidationError(option->get_name(),
+                                     "values must be finite numbers, got " + piece);
+      }
+    }
+  }
+}
 
 }  // namespace
 
@@ -49,8 +72,14 @@ int run_cli(int argc, char** argv) {
 
   try {
     for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
+      if (sub->parsed()) {
+        refuse_non_finite(*sub);
+        return action();
+      }
   } catch (const CLI::Error& e) {
+    std::cerr << "Error: " << e.what() << '\n';
+    return exit_usage_error;
+  } catch (const FileConflictError& e) {  // an output that is an input, twice, or a device
     std::cerr << "Error: " << e.what() << '\n';
     return exit_usage_error;
   } catch (const InputError& e) {

@@ -7,7 +7,8 @@
 
 namespace relrad {
 
-/// Exit codes: 0 success, 1 bad input or failed run, 2 command-line usage error.
+/// Exit codes: 0 success, 1 bad input or failed run, 2 command-line usage error (also an
+/// output that is an input, is named twice or is not a regular file: FileConflictError).
 inline constexpr int exit_ok = 0;
 inline constexpr int exit_input_error = 1;
 inline constexpr int exit_usage_error = 2;

@@ -13,7 +13,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 #include "io/guards/atomic_file.hpp"
@@ -24,7 +23,10 @@
 #include "io/formats/path/path_file.hpp"
 #include "io/cli/progress.hpp"
 #include "io/formats/scene/scene_reader.hpp"
+#include "io/formats/observer/observer_file.hpp"
 #include "io/formats/solution/solution_file.hpp"
+#include "io/guards/input_file.hpp"
+#include "io/guards/run_files.hpp"
 
 extern char** environ;
 
@@ -73,16 +75,21 @@ bool complete(const fs::path& dir, const FrameFiles& f) {
   return true;
 }
 
-/// The whole file; a file that cannot be read is a bad input (exit 1), named.
-std::string file_bytes(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (!in.good() && !in.eof()) {
-    Diagnostics d;
-    d.error(file.string(), "", fs::exists(file) ? "cannot read the file" : "the file does not exist");
-    throw InputError(d);
-  }
-  return bytes;
+/// The whole input file (bounded, regular: io/guards/input_file.hpp); a file that cannot be
+/// read is a bad input (exit 1), named.
+std::string file_bytes(const fs::path& file, std::uint64_t max_bytes, const char* kind) {
+  Diagnostics d;
+  auto bytes = read_input_file(file, file.string(), max_bytes, kind, d);
+  if (!bytes) throw InputError(d);
+  return std::move(*bytes);
+}
+
+/// A sidecar of this folder, parsed; discarded JSON if it is missing, unreadable, not a
+/// regular file or not JSON (the frame is then not complete).
+nlohmann::json read_sidecar(const fs::path& file) {
+  const auto bytes = read_own_file(file, max_json_file_bytes);
+  if (!bytes) return nlohmann::json(nlohmann::json::value_t::discarded);
+  return nlohmann::json::parse(*bytes, nullptr, false);
 }
 
 /// A hash of everything that decides the contents of a frame's files: the bytes of the solution
@@ -94,8 +101,9 @@ std::string settings_fingerprint(const FlyArgs& a) {
   const ObserverArgs& o = a.observer;
   const ShadingArgs& sh = a.shading;
   nlohmann::json s;
-  s["inputs"] = {fnv1a_hex(file_bytes(a.solution)), fnv1a_hex(file_bytes(a.path))};
-  s["observer"] = {o.fov_deg, o.size, o.spp, o.seed};
+  s["inputs"] = {fnv1a_hex(file_bytes(a.solution, max_solution_file_bytes, "solution file")),
+                 fnv1a_hex(file_bytes(a.path, max_json_file_bytes, "path file"))};
+  s["observer"] = {o.fov_deg, o.size, o.spp, parse_seed(o.seed).value_or(0)};
   s["shading"] = {sh.mode, sh.truncate, sh.sky, sh.sky_value, sh.wavelengths};
   s["display"] = {a.display.quantity, a.display.tone, a.display.exposure.value_or(0.0)};
   s["apparent_angle_deg"] = a.apparent_angle_deg;
@@ -111,7 +119,7 @@ void check_settings(const fs::path& dir, const std::vector<int>& frames, const F
   Diagnostics found;
   for (int k : frames) {
     const fs::path sidecar = dir / frame_files(a, k).sidecar;
-    const nlohmann::json side = nlohmann::json::parse(file_bytes(sidecar), nullptr, false);
+    const nlohmann::json side = read_sidecar(sidecar);
     if (side.is_object() && side.value("settings", std::string()) == fingerprint) continue;
     if (found.error_count() < 5)
       found.error(sidecar.string(), "",
@@ -123,25 +131,9 @@ void check_settings(const fs::path& dir, const std::vector<int>& frames, const F
   if (found.has_errors()) throw InputError(found);
 }
 
-/// Removes what a killed run left of the frames about to be rendered: their temporaries
-/// (".<stem>.relrad-tmp-*", see temporary_path_for). Other frames' temporaries may belong to a
-/// shard running now, so they are left alone.
-void remove_temporaries(const fs::path& dir, const std::vector<FrameFiles>& frames) {
-  std::set<std::string> stems;
-  for (const FrameFiles& f : frames) {
-    for (const auto& name : f.outputs) stems.insert(fs::path(name).stem().string());
-    stems.insert(fs::path(f.sidecar).stem().string());
-  }
-  const std::string marker = ".relrad-tmp-";
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    const auto at = name.find(marker);
-    if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
-    if (stems.count(name.substr(1, at - 1))) fs::remove(entry.path());
-  }
-}
-
-/// Half-open frame range "A:B" (either end may be omitted), clipped to [0, count).
+/// Half-open frame range "A:B" (either end may be omitted; B is clipped to count, so that
+/// shards of a fixed size cover any path). A range that starts at or past the last frame, or
+/// is empty, is a usage error saying which frames exist.
 std::pair<int, int> frame_range(const std::string& text, int count) {
   if (text.empty()) return {0, count};
   const auto colon = text.find(':');
@@ -159,10 +151,13 @@ std::pair<int, int> frame_range(const std::string& text, int count) {
       throw CLI::ValidationError("--frames", "A and B must be integers >= 0");
     return v;
   };
-  const int a = number(text.substr(0, colon), 0),
-            b = std::min(number(text.substr(colon + 1), count), count);
-  if (a > b) throw CLI::ValidationError("--frames", "A must not exceed B");
-  return {a, b};
+  const int a = number(text.substr(0, colon), 0), b = number(text.substr(colon + 1), count);
+  const std::string exists = "the path has " + std::to_string(count) + " frame" +
+                             (count == 1 ? "" : "s") + ", 0:" + std::to_string(count);
+  if (a >= count)
+    throw CLI::ValidationError("--frames", text + " starts at or after the last frame: " + exists);
+  if (a >= b) throw CLI::ValidationError("--frames", text + " is empty (A must be below B); " + exists);
+  return {a, std::min(b, count)};
 }
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -206,6 +201,8 @@ struct Sequence {
     side["files"] = files.outputs;
     side["settings"] = fingerprint;
     const RenderedImage image = render(view, camera, shading);
+    // The frame's files appear together, sidecar last, or none of them does.
+    OutputBatch batch;
     for (const auto& name : files.outputs)
       if (is_image_path(name)) write_image(dir / name, image, tone, meta);
     FieldMetadata field_meta(meta.begin(), meta.end());
@@ -221,6 +218,7 @@ struct Sequence {
       out << side.dump(2) << '\n';
       if (!out.flush()) throw OutputError("cannot write '" + (dir / files.sidecar).string() + "'");
     });
+    batch.commit();
   }
 };
 
@@ -230,9 +228,7 @@ int collect(const FlyArgs& a, const FlyPath& path) {
   nlohmann::json frames = nlohmann::json::array();
   std::vector<CollectionEntry> fields, apparent;
   for (int k = 0; k < count; ++k) {
-    std::ifstream in(a.out_dir / numbered("frame", k, ".json"));
-    if (!in) continue;
-    nlohmann::json side = nlohmann::json::parse(in, nullptr, false);
+    nlohmann::json side = read_sidecar(a.out_dir / numbered("frame", k, ".json"));
     if (side.is_discarded()) continue;
     const double tau = side.value("tau_s", 0.0);
     for (const auto& name : side.value("files", std::vector<std::string>{})) {
@@ -302,28 +298,45 @@ bool encode_mp4(const FlyArgs& a) {
   return ok;
 }
 
+/// Creates the output folder; refuses one that is a file.
+void make_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw OutputError("cannot write into '" + dir.string() + "': it is not a folder");
+  fs::create_directories(dir, ec);
+  if (ec) throw OutputError("cannot create the folder '" + dir.string() + "': " + ec.message());
+}
+
+/// Registers every file this run may write: the frames to render and the collected files.
+void add_outputs(RunFiles& files, const FlyArgs& a, const std::vector<int>& todo) {
+  for (int k : todo) {
+    const FrameFiles f = frame_files(a, k);
+    for (const auto& name : f.outputs) files.output(a.out_dir / name, "frame " + std::to_string(k));
+    files.output(a.out_dir / f.sidecar, "frame " + std::to_string(k) + " sidecar");
+  }
+  for (const char* name : {"frames.json", "fields.pvd", "apparent.pvd"})
+    files.output(a.out_dir / name, "collection");
+  if (a.mp4) files.output(a.out_dir / "fly.mp4", "--mp4");
+}
+
 int run_fly(const FlyArgs& a) {
-  const FlyPath path = read_path(a.path);
+  RunFiles files;
+  files.input(a.solution, "solution file");
+  files.input(a.path, "path file");
+  const FlyPath path = read_path(a.path);  // every frame's pose checked
   const std::vector<WorldlineState> states = frame_states(path.worldline, path.schedule);
   const auto [first, last] = frame_range(a.frames, path.schedule.count);
-  fs::create_directories(a.out_dir);
+  make_folder(a.out_dir);
   std::vector<int> todo, done_before;
-  std::vector<FrameFiles> todo_files;
   for (int k = first; k < last && !a.collect; ++k)
-    if (FrameFiles f = frame_files(a, k); !complete(a.out_dir, f)) {
-      todo.push_back(k);
-      todo_files.push_back(f);
-    } else {
-      done_before.push_back(k);
-    }
+    (complete(a.out_dir, frame_files(a, k)) ? done_before : todo).push_back(k);
+  add_outputs(files, a, todo);
+  files.prepare_outputs();  // also removes temporaries that killed runs left
   const std::string fingerprint =
       a.collect ? std::string() : settings_fingerprint(a);
   check_settings(a.out_dir, done_before, a, fingerprint);
-  remove_temporaries(a.out_dir, todo_files);
 
   if (!todo.empty()) {
-    const fs::path inputs[] = {a.solution, a.path};
-    check_output_path(a.out_dir / "frames.json", inputs);
     const Solution solution = read_solution(a.solution);
     const SceneView view(solution);
     Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),

@@ -1,103 +1,64 @@
 #include "io/cli/observer_options.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
 #include "io/diagnostics.hpp"
+#include "io/formats/observer/observer_file.hpp"
 #include "io/guards/resource_guard.hpp"
 
 namespace relrad {
 
 namespace {
 
-void parse_size(const std::string& text, int& width, int& height, const char* where) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  std::istringstream in(text);
-  if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || (in >> extra))
-    throw CLI::ValidationError(where, "must be WIDTHxHEIGHT, e.g. 640x480, got \"" + text + "\"");
-  if (w < 1 || h < 1 || w > 32768 || h > 32768)
-    throw CLI::ValidationError(where, "each side must be in 1..32768, got " + text);
-  width = w;
-  height = h;
+/// The command-line option and observer-file key that set each camera field a
+/// CameraSpecProblem can name, in the order to blame them.
+struct Source {
+  const char* option;
+  const char* key;
+};
+
+std::vector<Source> sources_of(const std::string& field) {
+  if (field == "look_at_m") return {{"--look-at", "look_at"}, {"--position", "position"}};
+  if (field == "forward") return {{"--forward", "forward"}, {"--look-at", "look_at"}};
+  if (field == "up") return {{"--up", "up"}, {"--forward", "forward"}, {"--look-at", "look_at"}};
+  if (field == "beta") return {{"--beta", "beta"}};
+  if (field == "vertical_fov_deg") return {{"--fov", "fov_deg"}};
+  if (field == "samples_per_pixel") return {{"--spp", "spp"}};
+  if (field == "film") return {{"--size", "size"}};
+  return {{"--position", "position"}};
 }
 
-/// Reads the observer JSON file (same keys as the options, see README) into spec.
-void apply_observer_file(const std::filesystem::path& file, CameraSpec& spec) {
-  Diagnostics d;
-  const std::string name = file.string();
-  std::ifstream in(file);
-  if (!in) {
-    d.error(name, "", "cannot open observer file");
-    throw InputError(d);
-  }
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in, nullptr, true, true);
-  } catch (const nlohmann::json::parse_error& e) {
-    d.error(name, "byte " + std::to_string(e.byte), e.what());
-    throw InputError(d);
-  } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range: "1e999" overflows
-    d.error(name, "", e.what());
-    throw InputError(d);
-  }
-  auto vec = [&](const char* key, Eigen::Vector3d& out) {
-    if (!j.contains(key)) return false;
-    const auto& v = j[key];
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
-      d.error(name, std::string("/") + key, "must be an array of three numbers");
-      return false;
+bool given_on_command_line(const ObserverArgs& a, const std::string& option) {
+  if (option == "--look-at") return !a.look_at.empty();
+  if (option == "--position") return !a.position.empty();
+  if (option == "--forward") return !a.forward.empty();
+  if (option == "--up") return !a.up.empty();
+  if (option == "--beta") return !a.beta.empty();
+  return true;
+}
+
+/// A combination of values no camera can use: a usage error naming the option given on the
+/// command line, or a bad input naming the observer file and key, whichever set the value.
+[[noreturn]] void refuse(const CameraSpecProblem& problem, const ObserverArgs& a,
+                         const ObserverFile& file) {
+  const std::vector<Source> sources = sources_of(problem.field);
+  for (const Source& s : sources)
+    if (given_on_command_line(a, s.option)) throw CLI::ValidationError(s.option, problem.reason);
+  for (const Source& s : sources)
+    if (file.keys.count(s.key)) {
+      Diagnostics d;
+      d.error(file.file, std::string("/") + s.key, problem.reason);
+      throw InputError(d);
     }
-    // 1e999 parses as infinity.
-    if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()) ||
-        !std::isfinite(v[2].get<double>())) {
-      d.error(name, std::string("/") + key, "values must be finite numbers");
-      return false;
-    }
-    out = {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-    return true;
-  };
-  static const char* known[] = {"position", "beta", "look_at", "forward", "up", "fov_deg", "size", "spp", "seed"};
-  for (const auto& [key, value] : j.items()) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || key == k;
-    if (!ok) d.error(name, "/" + key, "unknown key \"" + key + "\"");
-  }
-  vec("position", spec.position_m);
-  vec("beta", spec.beta);
-  Eigen::Vector3d target;
-  if (vec("look_at", target)) spec.look_at_m = target;
-  vec("forward", spec.forward);
-  vec("up", spec.up);
-  if (j.contains("fov_deg")) {
-    if (!j["fov_deg"].is_number()) d.error(name, "/fov_deg", "must be a number");
-    else spec.vertical_fov_deg = j["fov_deg"].get<double>();
-  }
-  if (j.contains("size")) {
-    try {
-      parse_size(j["size"].is_string() ? j["size"].get<std::string>() : "?", spec.width, spec.height, "size");
-    } catch (const CLI::ValidationError& e) {
-      d.error(name, "/size", e.what());
-    }
-  }
-  if (j.contains("spp")) {
-    const auto& spp = j["spp"];
-    const bool ok = spp.is_number_integer() && spp.get<long long>() >= 1 && spp.get<long long>() <= 65536;
-    spec.samples_per_pixel = ok ? spp.get<int>() : 1;
-    if (!ok) d.error(name, "/spp", "must be an integer in 1..65536");
-  }
-  if (j.contains("seed")) {
-    if (j["seed"].is_number_unsigned()) spec.seed = j["seed"].get<std::uint64_t>();
-    else d.error(name, "/seed", "must be an integer >= 0");
-  }
-  if (!(spec.beta.norm() < 1.0)) d.error(name, "/beta", "|beta| must be < 1");
-  if (!(spec.vertical_fov_deg > 0 && spec.vertical_fov_deg < 180))
-    d.error(name, "/fov_deg", "must be in (0, 180) degrees");
-  if (d.has_errors()) throw InputError(d);
+  throw CLI::ValidationError(sources.front().option, problem.reason);
+}
+
+void check_option(const std::string& problem, const char* option) {
+  if (!problem.empty()) throw CLI::ValidationError(option, problem);
 }
 
 }  // namespace
@@ -127,9 +88,13 @@ void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
 
 CameraSpec observer_spec(const ObserverArgs& a) {
   CameraSpec spec;
-  if (!a.observer_file.empty()) apply_observer_file(a.observer_file, spec);
+  ObserverFile file;
+  if (!a.observer_file.empty()) file = read_observer_file(a.observer_file, spec);
   if (!a.position.empty()) spec.position_m = vector_option(a.position, "--position");
-  if (!a.beta.empty()) spec.beta = vector_option(a.beta, "--beta");
+  if (!a.beta.empty()) {
+    spec.beta = vector_option(a.beta, "--beta");
+    check_option(beta_problem(spec.beta), "--beta");
+  }
   if (!a.look_at.empty()) spec.look_at_m = vector_option(a.look_at, "--look-at");
   if (!a.forward.empty()) {
     spec.forward = vector_option(a.forward, "--forward");
@@ -140,16 +105,21 @@ CameraSpec observer_spec(const ObserverArgs& a) {
   auto applies = [&](int k) {
     return a.observer_file.empty() || (a.camera_options[k] && a.camera_options[k]->count() > 0);
   };
-  if (applies(0)) spec.vertical_fov_deg = a.fov_deg;
-  if (applies(1)) parse_size(a.size, spec.width, spec.height, "--size");
-  if (applies(2)) spec.samples_per_pixel = a.spp;
-  if (applies(3)) spec.seed = a.seed;
-  if (!(spec.beta.norm() < 1.0))
-    throw CLI::ValidationError("--beta", "|beta| must be < 1 (the speed of light is 1)");
-  if (!(spec.vertical_fov_deg > 0.0 && spec.vertical_fov_deg < 180.0))
-    throw CLI::ValidationError("--fov", "must be in (0, 180) degrees");
-  if (spec.samples_per_pixel < 1 || spec.samples_per_pixel > 65536)
-    throw CLI::ValidationError("--spp", "must be in 1..65536");
+  if (applies(0)) {
+    check_option(fov_problem(a.fov_deg), "--fov");
+    spec.vertical_fov_deg = a.fov_deg;
+  }
+  if (applies(1)) check_option(parse_size(a.size, spec.width, spec.height), "--size");
+  if (applies(2)) {
+    check_option(spp_problem(a.spp), "--spp");
+    spec.samples_per_pixel = a.spp;
+  }
+  if (applies(3)) {
+    const auto seed = parse_seed(a.seed);
+    if (!seed) throw CLI::ValidationError("--seed", std::string(seed_rule) + ", got " + a.seed);
+    spec.seed = *seed;
+  }
+  if (const auto problem = camera_spec_problem(spec)) refuse(*problem, a, file);
   check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                    " pixels",
                image_memory(spec.width, spec.height, 0));
@@ -179,13 +149,9 @@ ShadingOptions shading_options(const ShadingArgs& a) {
   ShadingOptions o;
   o.mode = *parse_view_mode(a.mode);
   o.truncate = a.truncate;
-  if (a.sky == "uniform") {
-    if (!(a.sky_value >= 0.0)) throw CLI::ValidationError("--sky-value", "must be >= 0");
-    o.sky = Spectrum::uniform(a.sky_value);
-  } else if (a.sky == "blackbody") {
-    if (!(a.sky_value > 0.0)) throw CLI::ValidationError("--sky-value", "temperature must be > 0 K");
-    o.sky = Spectrum::blackbody(a.sky_value);
-  }
+  check_option(sky_value_problem(a.sky, a.sky_value), "--sky-value");
+  if (a.sky == "uniform") o.sky = Spectrum::uniform(a.sky_value);
+  if (a.sky == "blackbody") o.sky = Spectrum::blackbody(a.sky_value);
   for (double nm : a.wavelengths)
     if (!(nm > 0.0 && std::isfinite(nm))) throw CLI::ValidationError("--wavelengths", "must be > 0 nm");
   o.spectral_nm = a.wavelengths;

@@ -22,7 +22,7 @@ struct ObserverArgs {
   double fov_deg = 40.0;
   std::string size = "640x480";
   int spp = 1;
-  unsigned long long seed = 0;
+  std::string seed = "0";  ///< text: checked by parse_seed, as the observer file's "seed"
   int threads = 0;  ///< TBB worker threads, 0 = all cores
   /// --fov, --size, --spp, --seed as registered by add_observer_options (null if not): with an
   /// observer file, only those given on the command line override it, even at their defaults.

@@ -8,6 +8,7 @@
 #include "io/diagnostics.hpp"
 #include "io/cli/progress.hpp"
 #include "io/guards/resource_guard.hpp"
+#include "io/guards/run_files.hpp"
 #include "io/formats/scene/scene_reader.hpp"
 #include "io/formats/solution/solution_file.hpp"
 #include "radiosity/solver.hpp"
@@ -56,9 +57,12 @@ void print_report(const Solution& solution, const std::filesystem::path& output)
 }
 
 int run_solve(const SolveArgs& args) {
-  std::filesystem::path inputs[] = {args.scene};
-  check_output_path(args.output, inputs);
-  check_output_writable(args.output);  // now, not after hours of solving
+  // Every file known before any work: the scene's meshes and CSVs join as load_scene reads them,
+  // before meshing, and are refused as the output there.
+  RunFiles files;
+  files.output(args.output, "-o");
+  files.input(args.scene, "scene file");
+  files.prepare_outputs();  // now, not after hours of solving
   Diagnostics diagnostics;
   Scene scene = load_scene(args.scene, diagnostics);
   if (!args.quiet) diagnostics.print(std::cerr);

@@ -9,6 +9,7 @@
 #include "io/formats/image/image_file.hpp"
 #include "io/cli/observer_options.hpp"
 #include "io/cli/progress.hpp"
+#include "io/guards/run_files.hpp"
 #include "io/formats/solution/solution_file.hpp"
 
 namespace relrad {
@@ -34,14 +35,22 @@ double exposure_for(const ViewArgs& args, const SceneView& view, const CameraSpe
 }
 
 int run_view(const ViewArgs& args) {
-  std::filesystem::path inputs[] = {args.solution};
+  RunFiles files;
   for (const auto& out : args.outputs) {
-    check_output_path(out, inputs);
     if (!is_image_path(out))
       throw CLI::ValidationError("-o", out.string() + ": use a .exr or .png file name");
+    files.output(out, "-o");
   }
-  for (const auto& out : {args.fields, args.apparent_mesh})
-    if (!out.empty()) check_output_path(out, inputs);
+  for (const auto& [out, option] : {std::pair{args.fields, "--fields"},
+                                    std::pair{args.apparent_mesh, "--apparent-mesh"}}) {
+    if (out.empty()) continue;
+    if (out.extension() != ".vtp")
+      throw CLI::ValidationError(option, out.string() + ": use a .vtp file name");
+    files.output(out, option);
+  }
+  files.input(args.solution, "solution file");
+  if (!args.observer.observer_file.empty()) files.input(args.observer.observer_file, "observer file");
+  files.prepare_outputs();
   CameraSpec spec = observer_spec(args.observer);
   ShadingOptions shading = shading_options(args.shading);
   Solution solution = read_solution(args.solution);
@@ -61,12 +70,14 @@ int run_view(const ViewArgs& args) {
   for (const auto& out : args.outputs) need_exposure |= out.extension() != ".exr";
   need_exposure |= !args.apparent_mesh.empty();
   if (need_exposure) tone.exposure = exposure_for(args, view, spec, shading, image, tone.quantity);
-  for (const auto& out : args.outputs) {
-    write_image(out, image, tone, metadata);
-    if (!args.quiet) std::cout << "wrote " << out.string() << '\n';
-  }
+  // All outputs or none: each is finished as a temporary before any is renamed into place.
+  OutputBatch batch;
+  for (const auto& out : args.outputs) write_image(out, image, tone, metadata);
   write_observer_files(view, camera, shading, tone, args.fields, args.apparent_mesh,
                        FieldMetadata(metadata.begin(), metadata.end()));
+  batch.commit();
+  if (!args.quiet)
+    for (const auto& out : args.outputs) std::cout << "wrote " << out.string() << '\n';
   return exit_ok;
 }
 

@@ -1,11 +1,13 @@
 #include "io/guards/atomic_file.hpp"
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <system_error>
 
 #include <fcntl.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include "io/guards/signals.hpp"
@@ -16,7 +18,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+/// 'p', built piece by piece: g++ 12 warns falsely (-Wrestrict) on "'" + std::string.
+std::string quoted(const fs::path& p) {
+  std::string text(1, '\'');
+  text += p.string();
+  text += '\'';
+  return text;
+}
 
 /// The folder file will live in; "." for a bare file name.
 fs::path folder_of(const fs::path& file) {
@@ -65,14 +73,62 @@ void flush_to_disk(const fs::path& file, const fs::path& temporary) {
                       std::strerror(saved_errno));
 }
 
+/// Temporaries of write_file_atomically calls on this thread go to the innermost live batch.
+thread_local OutputBatch* t_batch = nullptr;
+
 }  // namespace
+
+struct OutputBatch::Pending {
+  fs::path file, temporary;
+  TemporaryFileGuard on_signal;  // SIGINT/SIGTERM/SIGHUP remove the temporary until the rename
+  Pending(fs::path f, fs::path t) : file(std::move(f)), temporary(std::move(t)), on_signal(temporary) {}
+};
+
+namespace {
+
+/// On a full disk writers say many things (VTK dumps its pipeline state); say what it is. The
+/// temporary is still there, so the free space is what the failed write left: less than one
+/// write buffer (VTK's and OpenImageIO's are below 1 MiB).
+std::string no_space_message(const fs::path& file) {
+  struct statvfs st {};
+  if (::statvfs(folder_of(file).c_str(), &st) != 0) return "";
+  const double free_bytes = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
+  if (free_bytes >= 1024.0 * 1024.0) return "";
+  return "cannot write " + quoted(file) + ": No space left on device (" +
+         std::to_string(static_cast<long long>(free_bytes / 1024.0)) + " kB free in " +
+         quoted(folder_of(file)) + ")";
+}
+
+void rename_into_place(const fs::path& file, const fs::path& temporary) {
+  std::error_code ec;
+  fs::rename(temporary, file, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw OutputError("cannot write " + quoted(file) + ": renaming the finished temporary " +
+                      quoted(temporary) + " failed: " + ec.message());
+  }
+}
+
+}  // namespace
+
+std::string temporary_host_name() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0 || host[0] == 0) return "localhost";
+  std::string name;
+  for (const char* c = host; *c && name.size() < 64; ++c)
+    name += std::isalnum(static_cast<unsigned char>(*c)) || *c == '.' || *c == '_' ? *c : '_';
+  return name;
+}
 
 fs::path temporary_path_for(const fs::path& file) {
   static std::atomic<unsigned> counter{0};
+  static const std::string host = temporary_host_name();
   // Appended piece by piece: g++ 12 warns falsely (-Wrestrict) on "." + std::string.
   std::string name(1, '.');
   name += file.stem().string();
-  name += ".relrad-tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  name += ".relrad-tmp-" + host + "-" + std::to_string(::getpid()) + "-" +
+          std::to_string(counter++);
   name += file.extension().string();
   return folder_of(file) / name;
 }
@@ -80,21 +136,47 @@ fs::path temporary_path_for(const fs::path& file) {
 void write_file_atomically(const fs::path& file,
                            const std::function<void(const fs::path&)>& write) {
   check_folder(file);
-  const fs::path temporary = temporary_path_for(file);
-  const TemporaryFileGuard on_signal(temporary);  // SIGINT/SIGTERM remove it too
+  auto pending = std::make_unique<OutputBatch::Pending>(file, temporary_path_for(file));
+  const fs::path& temporary = pending->temporary;
   reserve(file, temporary);
   try {
     write(temporary);
     flush_to_disk(file, temporary);
-    std::error_code ec;
-    fs::rename(temporary, file, ec);
-    if (ec)
-      throw OutputError("cannot write " + quoted(file) + ": renaming the finished temporary " +
-                        quoted(temporary) + " failed: " + ec.message());
   } catch (...) {
+    const std::string full = no_space_message(file);
     std::error_code ignored;
     fs::remove(temporary, ignored);
+    if (!full.empty()) throw OutputError(full);
     throw;
+  }
+  if (t_batch) {
+    t_batch->m_pending.push_back(std::move(pending));
+    return;
+  }
+  rename_into_place(file, temporary);
+}
+
+OutputBatch::OutputBatch() : m_outer(t_batch) { t_batch = this; }
+
+OutputBatch::~OutputBatch() {
+  t_batch = m_outer;
+  for (const auto& p : m_pending) {
+    std::error_code ignored;
+    fs::remove(p->temporary, ignored);
+  }
+}
+
+void OutputBatch::commit() {
+  // Taken out first: a rename that fails leaves the remaining temporaries to the destructor.
+  std::vector<std::unique_ptr<Pending>> pending = std::move(m_pending);
+  m_pending.clear();
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    try {
+      rename_into_place(pending[i]->file, pending[i]->temporary);
+    } catch (...) {
+      for (std::size_t j = i + 1; j < pending.size(); ++j) m_pending.push_back(std::move(pending[j]));
+      throw;
+    }
   }
 }
 
@@ -105,21 +187,6 @@ void check_output_writable(const fs::path& file) {
   reserve(file, temporary);
   std::error_code ignored;
   fs::remove(temporary, ignored);
-}
-
-void check_output_path(const fs::path& out, std::span<const fs::path> inputs) {
-  std::error_code ec;
-  const fs::path out_resolved = fs::weakly_canonical(fs::absolute(out, ec), ec);
-  for (const fs::path& input : inputs) {
-    std::error_code ec_in;
-    const fs::path in_resolved = fs::weakly_canonical(fs::absolute(input, ec_in), ec_in);
-    // Same inode covers hard links and bind mounts that path resolution cannot see.
-    const bool same = (!ec && !ec_in && out_resolved == in_resolved) ||
-                      (fs::exists(out, ec_in) && fs::equivalent(out, input, ec_in));
-    if (same)
-      throw OutputError("output " + quoted(out) + " is the input " + quoted(input) +
-                        "; writing it would destroy the input: choose another output path");
-  }
 }
 
 }  // namespace relrad

@@ -12,7 +12,9 @@ namespace {
 
 // Everything the handler touches is static and lock-free: a signal handler may only use
 // async-signal-safe calls (unlink, write, _exit) and lock-free atomics.
-constexpr int slot_count = 32;
+// A frame of `fly` holds up to five temporaries until its batch commits, and frames run side by
+// side on every core.
+constexpr int slot_count = 256;
 constexpr std::size_t path_capacity = 4096;  // PATH_MAX on Linux
 
 enum SlotState : int { free_slot = 0, filling = 1, ready = 2 };
@@ -39,12 +41,14 @@ extern "C" void handle_stop_signal(int signal) {
   const int count = g_signal_count.fetch_add(1);
   if (g_pollers.load() > 0 && count == 0) {
     say(signal == SIGINT ? "\nrelrad: interrupted; stopping after the current step\n"
-                         : "\nrelrad: terminated; stopping after the current step\n");
+        : signal == SIGHUP ? "\nrelrad: hangup; stopping after the current step\n"
+                           : "\nrelrad: terminated; stopping after the current step\n");
     return;
   }
   remove_temporaries();
   say(signal == SIGINT ? "\nrelrad: interrupted; no output written\n"
-                       : "\nrelrad: terminated; no output written\n");
+      : signal == SIGHUP ? "\nrelrad: hangup; no output written\n"
+                         : "\nrelrad: terminated; no output written\n");
   ::_exit(128 + signal);
 }
 
@@ -59,6 +63,7 @@ void install_signal_handlers() {
   action.sa_flags = SA_RESTART;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGHUP, &action, nullptr);  // the terminal or ssh session closed: same as SIGTERM
 }
 
 bool stop_requested() { return g_signal.load() != 0; }

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <set>
 
 namespace relrad {
@@ -79,14 +80,44 @@ std::string pointer_append(const std::string& pointer, std::size_t index) {
 
 namespace {
 
+/// Thrown by the parser callback when the nesting passes max_json_depth.
+struct TooDeep {};
+
+/// A char pointer that publishes how far the parser has read, so that the parser callback can
+/// say where a too-deep value starts (the callback is given no position).
+struct CountingIterator {
+  using iterator_category = std::input_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+  const char* at = nullptr;
+  const char** read_to = nullptr;
+  reference operator*() const { return *at; }
+  CountingIterator& operator++() {
+    *read_to = ++at;
+    return *this;
+  }
+  CountingIterator operator++(int) {
+    CountingIterator before = *this;
+    ++*this;
+    return before;
+  }
+  bool operator==(const CountingIterator& other) const { return at == other.at; }
+};
+
 // Tracks where the parser is, to report duplicate keys (which nlohmann silently overwrites) by
-// JSON pointer.
+// JSON pointer, and stops it past max_json_depth: each level keeps its pointer, so an unbounded
+// depth would cost memory quadratic in it (a 200 kB file of brackets took 10 GB).
 class DuplicateKeyFinder {
  public:
   DuplicateKeyFinder(const std::string& file, Diagnostics& diagnostics)
       : m_file(file), m_diagnostics(diagnostics) {}
 
-  bool operator()(int, json::parse_event_t event, json& parsed) {
+  bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    if ((event == json::parse_event_t::object_start ||
+         event == json::parse_event_t::array_start) && depth >= max_json_depth)
+      throw TooDeep{};
     switch (event) {
       case json::parse_event_t::object_start: m_frames.push_back({true, element_pointer(), {}, {}, 0}); break;
       case json::parse_event_t::array_start: m_frames.push_back({false, element_pointer(), {}, {}, 0}); break;
@@ -154,10 +185,19 @@ std::optional<json> parse_json_text(std::string_view text, const std::string& fi
                                     Diagnostics& diagnostics) {
   Diagnostics duplicates;
   DuplicateKeyFinder finder(file, duplicates);
+  const char* read_to = text.data();
+  const CountingIterator first{text.data(), &read_to}, last{text.data() + text.size(), &read_to};
   try {
-    json value = json::parse(text.begin(), text.end(), std::ref(finder), true, true);
+    json value = json::parse(first, last, std::ref(finder), true, true);
     for (const Diagnostic& d : duplicates.all()) diagnostics.error(d.file, d.place, d.message);
     return value;
+  } catch (const TooDeep&) {
+    // The parser has just read the opening bracket of the level too many.
+    const std::size_t offset = static_cast<std::size_t>(read_to - text.data());
+    diagnostics.error(file, line_column(text, offset == 0 ? 0 : offset - 1),
+                      "JSON nested deeper than " + std::to_string(max_json_depth) +
+                          " levels of arrays and objects (relrad's files need fewer than ten)");
+    return std::nullopt;
   } catch (const json::parse_error& e) {
     // e.byte is 1-based and names the last character read, where the error was seen.
     const std::size_t offset = e.byte == 0 ? 0 : e.byte - 1;

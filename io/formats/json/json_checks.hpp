@@ -36,8 +36,13 @@ std::string line_column(std::string_view text, std::size_t offset);
 std::string pointer_append(const std::string& pointer, std::string_view key);
 std::string pointer_append(const std::string& pointer, std::size_t index);
 
-/// Parse JSON text with // and /* */ comments allowed. A syntax error is reported as
-/// file:line:column and gives nullopt.
+/// Deepest nesting of arrays and objects parse_json_text accepts. Scene, observer and path files
+/// nest at most six levels; deeper input is refused while parsing, before it costs memory.
+inline constexpr int max_json_depth = 64;
+
+/// Parse JSON text with // and /* */ comments allowed. A syntax error, or nesting deeper than
+/// max_json_depth, is reported as file:line:column and gives nullopt; duplicate keys are
+/// reported by JSON pointer.
 std::optional<nlohmann::json> parse_json_text(std::string_view text, const std::string& file,
                                               Diagnostics& diagnostics);
 

@@ -3,6 +3,7 @@
 
 #include "io/formats/mesh/mesh_reader.hpp"
 #include "io/formats/mesh/mesh_format_check.hpp"
+#include "io/guards/input_file.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -256,12 +257,10 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
                       "unsupported mesh format \"" + ext + "\"; use .obj, .ply, .off or .stl");
     return {};
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path)) {
-    diagnostics.error(display_name, "", "cannot open mesh file");
-    return {};
-  }
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto read = read_input_file(path, display_name, max_mesh_file_bytes, "mesh file",
+                                    diagnostics);
+  if (!read) return {};
+  const std::string& bytes = *read;
   if (ext == ".obj") {
     if (has_nul_bytes(bytes)) {
       diagnostics.error(display_name, "", "binary data in a text OBJ file");

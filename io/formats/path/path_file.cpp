@@ -8,6 +8,8 @@
 
 #include "io/diagnostics.hpp"
 #include "io/formats/json/json_checks.hpp"
+#include "io/guards/input_file.hpp"
+#include "view/camera.hpp"
 
 namespace relrad {
 
@@ -36,6 +38,8 @@ class PathReader {
     if (!worldline || m_check.diagnostics().has_errors()) return std::nullopt;
     path.worldline = *worldline;
     finish_schedule(path, duration);
+    if (m_check.diagnostics().has_errors()) return std::nullopt;
+    check_every_frame(path);
     return path;
   }
 
@@ -137,7 +141,7 @@ class PathReader {
     if (!m_check.expect_object(f)) return std::nullopt;
     m_check.check_keys(f, {"count", "duration_s", "step"});
     m_frames_pointer = f.pointer;
-    if (auto n = m_check.integer(f, "count", true, between(1, 1e7))) s.count = *n;
+    if (auto n = m_check.integer(f, "count", true, between(1, max_frame_count))) s.count = *n;
     if (m_check.choice(f, "step", false, {"proper_time", "scene_time"}) == "scene_time")
       s.step = FrameSchedule::Step::SceneTime;
     return m_check.number(f, "duration_s", false, non_negative());
@@ -159,6 +163,40 @@ class PathReader {
                         (proper ? "proper" : "scene") + " time");
   }
 
+  /// Every frame's observer state and camera pose, now rather than at the frame that fails
+  /// mid-run: |beta| may reach 1 in double precision (hyperbolic motion), a velocity-aligned
+  /// camera may look along its up direction, a keyframed path may pass through look_at_m. The
+  /// first frame at fault is named with the key to change.
+  void check_every_frame(const FlyPath& path) const {
+    std::vector<WorldlineState> states;
+    try {
+      states = frame_states(path.worldline, path.schedule);
+    } catch (const WorldlineError& e) {
+      m_check.error(m_frames_pointer, e.what());
+      return;
+    }
+    const bool fixed_up = path.orientation.mode != CameraOrientation::Mode::Velocity;
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      const auto problem = camera_spec_problem(frame_camera(states[k], path.orientation, {}));
+      if (!problem) continue;
+      const std::string when = "frame " + std::to_string(k) + " of " +
+                               std::to_string(states.size()) + " (scene time " +
+                               format_number(states[k].t_s) + " s): ";
+      if (problem->field == "beta" || problem->field == "position_m")
+        m_check.error("/worldline", when + "the observer's state cannot be computed (|beta| "
+                                           "reaches 1 or the position overflows in double "
+                                           "precision); shorten " + m_frames_pointer +
+                                           "/duration_s or slow the worldline down");
+      else if (problem->field == "look_at_m")
+        m_check.error("/camera/look_at_m", when + "the observer passes through the point looked at");
+      else
+        m_check.error("/camera/up", when + problem->reason +
+                                        (fixed_up ? "" : " (the camera looks along the velocity; "
+                                                         "up defaults to +y)"));
+      return;
+    }
+  }
+
   const JsonChecker& m_check;
   std::string m_frames_pointer = "/frames";
 };
@@ -168,14 +206,10 @@ class PathReader {
 FlyPath read_path(const std::filesystem::path& file) {
   Diagnostics d;
   const std::string name = file.string();
-  std::ifstream in(file, std::ios::binary);
-  if (!in || std::filesystem::is_directory(file)) {
-    d.error(name, "", "cannot open path file");
-    throw InputError(d);
-  }
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto text = read_input_file(file, name, max_json_file_bytes, "path file", d);
+  if (!text) throw InputError(d);
   std::optional<FlyPath> path;
-  if (auto root = parse_json_text(text, name, d)) {
+  if (auto root = parse_json_text(*text, name, d)) {
     JsonChecker check(name, d);
     path = PathReader(check).read(JsonNode{&*root, ""});
   }

@@ -9,6 +9,11 @@
 
 namespace relrad {
 
+/// Largest frame count a path may ask for: 100,000 frames is 55 minutes at 30 fps. Every frame's
+/// pose is checked when the path is read, and fly's bookkeeping visits every frame, so the
+/// count bounds the work of every run, even one rendering a single frame.
+inline constexpr int max_frame_count = 100000;
+
 /// Version of the path format read_path understands.
 inline constexpr int path_format_version = 1;
 
@@ -22,8 +27,9 @@ struct FlyPath {
 };
 
 /// Read and check a path file. Every problem (syntax, unknown or missing keys, wrong types,
-/// |beta| >= 1 anywhere, keyframe times not increasing, frames past the end of the path) is
-/// reported as file:/json/pointer and thrown together as InputError.
+/// |beta| >= 1 anywhere, keyframe times not increasing, frames past the end of the path, more
+/// than max_frame_count frames, a frame whose camera cannot be posed) is reported as
+/// file:/json/pointer and thrown together as InputError.
 ///
 /// {
 ///   "format_version": 1,

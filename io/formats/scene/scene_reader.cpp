@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/formats/scene/scene_reader_detail.hpp"
+#include "io/guards/input_file.hpp"
 
 namespace relrad {
 
@@ -275,13 +276,9 @@ Scene load_text(std::string_view text, const std::string& display_name,
 Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
                 std::optional<MeshingOptions> meshing_override) {
   const std::string name = file.string();
-  std::ifstream in(file, std::ios::binary);
-  if (!in || std::filesystem::is_directory(file)) {
-    diagnostics.error(name, "", "cannot open scene file");
-    throw InputError(diagnostics);
-  }
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return load_text(text, name, file.parent_path(), diagnostics, {}, meshing_override);
+  const auto text = read_input_file(file, name, max_json_file_bytes, "scene file", diagnostics);
+  if (!text) throw InputError(diagnostics);
+  return load_text(*text, name, file.parent_path(), diagnostics, {}, meshing_override);
 }
 
 }  // namespace

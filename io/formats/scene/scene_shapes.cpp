@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include "io/formats/mesh/mesh_reader.hpp"
+#include "io/guards/input_file.hpp"
 #include "io/formats/scene/scene_reader_detail.hpp"
 #include "mesh/mesh_cleanup.hpp"
 
@@ -173,10 +174,10 @@ void SceneReader::read_mesh_shape(const JsonNode& shape, const PendingSurface& c
                     "unsupported mesh format \"" + ext + "\"; use .obj, .ply, .off or .stl");
     return;
   }
-  if (!std::filesystem::is_regular_file(path)) {
+  if (const std::string problem = input_file_problem(path, max_mesh_file_bytes, "mesh file");
+      !problem.empty()) {
     m_checker.error(pointer_append(shape.pointer, "file"),
-                    "cannot open mesh file \"" + *file +
-                        "\": no such file (paths are relative to the scene file's folder)");
+                    "cannot open mesh file \"" + *file + "\": " + named_file_problem(problem));
     return;
   }
   std::vector<MeshPart> parts = read_mesh_file(path, path.string(), m_checker.diagnostics());

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/guards/input_file.hpp"
 #include "radiosity/cie.hpp"
 
 namespace relrad {
@@ -54,11 +55,10 @@ std::string grid_text(double lo, double hi) {
 std::optional<SpectrumTable> read_spectrum_csv(const std::filesystem::path& file,
                                                const std::string& display_name,
                                                Diagnostics& diagnostics) {
-  std::ifstream in(file);
-  if (!in) {
-    diagnostics.error(display_name, "", "cannot open spectrum file");
-    return std::nullopt;
-  }
+  const auto bytes = read_input_file(file, display_name, max_csv_file_bytes, "spectrum file",
+                                     diagnostics);
+  if (!bytes) return std::nullopt;
+  std::istringstream in(*bytes);
   SpectrumTable table;
   std::string line;
   const int errors_before = diagnostics.error_count();
@@ -267,10 +267,10 @@ const SpectrumTable* SpectrumReader::table(const JsonNode& node, const std::stri
   auto it = m_tables.find(path.string());
   if (it == m_tables.end()) {
     std::optional<SpectrumTable> loaded;
-    if (!std::filesystem::is_regular_file(path)) {
+    if (const std::string problem = input_file_problem(path, max_csv_file_bytes, "spectrum file");
+        !problem.empty()) {
       m_checker.error(pointer_append(node.pointer, "file"),
-                      "cannot open spectrum file \"" + file +
-                          "\": no such file (paths are relative to the scene file's folder)");
+                      "cannot open spectrum file \"" + file + "\": " + named_file_problem(problem));
     } else {
       loaded = read_spectrum_csv(path, path.string(), m_checker.diagnostics());
     }

@@ -16,6 +16,8 @@
 #include <vtkLZMADataCompressor.h>
 #include <vtkZLibDataCompressor.h>
 
+#include "io/guards/input_file.hpp"
+#include "io/guards/run_files.hpp"
 #include "io/diagnostics.hpp"
 #include "io/formats/solution/solution_file_detail.hpp"
 
@@ -322,10 +324,11 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
 }  // namespace
 
 void check_solution_file(const fs::path& file) {
+  note_run_input(file, "solution file");
+  if (const std::string problem = input_file_problem(file, max_solution_file_bytes, "solution file");
+      !problem.empty())
+    fail_input(file, problem == "does not exist" ? "the file does not exist" : "the file " + problem);
   std::error_code ec;
-  const fs::file_status status = fs::status(file, ec);
-  if (!fs::exists(status)) fail_input(file, "the file does not exist");
-  if (!fs::is_regular_file(status)) fail_input(file, "not a regular file");
   const auto size = fs::file_size(file, ec);
   if (ec || size == 0) fail_input(file, "the file is empty");
   std::ifstream in(file, std::ios::binary);
