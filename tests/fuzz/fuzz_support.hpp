@@ -4,6 +4,8 @@
 
 #include <tbb/global_control.h>
 
+#include "io/formats/observer/observer_file.hpp"
+#include "io/formats/path/path_file.hpp"
 #include "io/formats/scene/scene_reader.hpp"
 
 namespace relrad {
@@ -24,6 +26,24 @@ inline SceneLimits fuzz_scene_limits() {
 /// relies on a fixed seed giving one run). The parallel code is covered by the sanitizer tests.
 inline void fuzz_on_one_thread() {
   static tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+}
+
+/// What fuzz_observer_path does with one input (and the corpus replay test): text as an
+/// observer file, then as a path file. Returns how many of the two it was valid as; a bad input
+/// is an InputError, which must carry at least one error.
+inline int read_observer_and_path(std::string_view text) {
+  int valid = 0;
+  Diagnostics diagnostics;
+  CameraSpec spec;
+  read_observer_text(text, "fuzz_observer.json", spec, diagnostics);
+  valid += diagnostics.has_errors() ? 0 : 1;
+  try {
+    read_path_text(text, "fuzz_path.json");
+    ++valid;
+  } catch (const InputError& e) {
+    if (!e.diagnostics().has_errors()) __builtin_trap();  // an InputError without an error
+  }
+  return valid;
 }
 
 }  // namespace relrad

@@ -42,6 +42,20 @@ TEST(FuzzCorpus, SceneInputsGiveASceneOrAnInputError) {
   }
 }
 
+// As fuzz_observer_path: each input read as an observer file and as a path file. The seeds named
+// observer_*/path_* are valid as that format unless their name says what is wrong with them;
+// regression-* inputs are valid as neither.
+TEST(FuzzCorpus, ObserverAndPathInputsGiveAResultOrAnInputError) {
+  int valid_paths = 0;
+  for (const fs::path& file : inputs("observer_path")) {
+    SCOPED_TRACE(file.string());
+    const int valid = read_observer_and_path(read_bytes(file));
+    if (file.filename().string().starts_with("regression-")) EXPECT_EQ(valid, 0);
+    valid_paths += file.filename() == "path_uniform.json" && valid >= 1;
+  }
+  EXPECT_EQ(valid_paths, 1);
+}
+
 // As fuzz_mesh: the first byte picks the format, the rest is the file.
 TEST(FuzzCorpus, MeshInputsGivePartsOrDiagnostics) {
   const TempFolder folder("fuzz-mesh");

@@ -69,8 +69,10 @@ struct TempFolder {
 /// Every regular file below folder (relative path -> bytes).
 inline std::map<std::string, std::string> snapshot(const fs::path& folder) {
   std::map<std::string, std::string> files;
+  // error_code forms: a folder may hold symlink loops and FIFOs (the catalogue's special files).
+  std::error_code ec;
   for (const auto& entry : fs::recursive_directory_iterator(folder))
-    if (entry.is_regular_file())
+    if (entry.is_regular_file(ec))
       files[fs::relative(entry.path(), folder).string()] = read_bytes(entry.path());
   return files;
 }

@@ -208,8 +208,13 @@ FlyPath read_path(const std::filesystem::path& file) {
   const std::string name = file.string();
   const auto text = read_input_file(file, name, max_json_file_bytes, "path file", d);
   if (!text) throw InputError(d);
+  return read_path_text(*text, name);
+}
+
+FlyPath read_path_text(std::string_view text, const std::string& name) {
+  Diagnostics d;
   std::optional<FlyPath> path;
-  if (auto root = parse_json_text(*text, name, d)) {
+  if (auto root = parse_json_text(text, name, d)) {
     JsonChecker check(name, d);
     path = PathReader(check).read(JsonNode{&*root, ""});
   }

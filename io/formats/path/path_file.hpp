@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "view/worldline.hpp"
 
@@ -47,5 +48,8 @@ struct FlyPath {
 /// proper_time; duration_s is required except for keyframes, where it defaults to the whole
 /// path in the chosen time.
 FlyPath read_path(const std::filesystem::path& file);
+
+/// read_path for text in memory; name stands for the file in messages (the fuzz target).
+FlyPath read_path_text(std::string_view text, const std::string& name);
 
 }  // namespace relrad

@@ -1,4 +1,4 @@
-// SIGINT and SIGTERM: the handler removes registered temporaries and exits 128 + signal, unless
+// SIGINT, SIGTERM and SIGHUP: the handler removes registered temporaries and exits 128 + signal, unless
 // a loop polls (StopPolling); `relrad solve` killed mid-run leaves no output and no temporary.
 #include <gtest/gtest.h>
 
@@ -33,7 +33,7 @@ int in_child(Body body) {
 
 TEST(Signals, HandlerRemovesRegisteredTemporariesAndExitsWith128PlusSignal) {
   const TempFolder folder("signal-handler");
-  for (const int signal : {SIGINT, SIGTERM}) {
+  for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {  // SIGHUP: a closed terminal or ssh
     const fs::path temporary = folder.path / ".out.relrad-tmp-1.vtp";
     const fs::path unrelated = folder.path / "keep.txt";
     write_bytes(temporary, "partial");

@@ -76,7 +76,7 @@ TEST(BadScene, MissingSceneFile) {
   Diagnostics diagnostics;
   EXPECT_THROW(load_scene(bad_dir / "no_such_scene.json", diagnostics), InputError);
   ASSERT_EQ(diagnostics.error_count(), 1);
-  EXPECT_EQ(diagnostics.all()[0].message, "cannot open scene file");
+  EXPECT_EQ(diagnostics.all()[0].message, "cannot open scene file: it does not exist");
 }
 
 TEST(BadScene, ScenesFromTextThatAreNotObjects) {

@@ -667,22 +667,7 @@ TEST(AtomicFile, SuccessfulWriteReplacesTheExistingFile) {
   EXPECT_EQ(t.filename().string()[0], '.');
 }
 
-TEST(AtomicFile, OutputMayNotBeAnInput) {
-  const TestFolder folder("atomic_inputs");
-  const fs::path& dir = folder.path;
-  fs::create_directory(dir / "sub");
-  write_bytes(dir / "scene.json", "{}");
-  fs::create_symlink(dir / "scene.json", dir / "link.json");
-  fs::create_hard_link(dir / "scene.json", dir / "hard.json");
-  const std::vector<fs::path> inputs = {dir / "mesh.obj", dir / "scene.json"};
-  for (const fs::path& same : {dir / "scene.json", dir / "sub" / ".." / "scene.json",
-                               dir / "." / "scene.json", dir / "link.json", dir / "hard.json"}) {
-    SCOPED_TRACE(same.string());
-    expect_output_error([&] { check_output_path(same, inputs); }, same, "is the input");
-  }
-  EXPECT_NO_THROW(check_output_path(dir / "solution.vtp", inputs));
-  EXPECT_NO_THROW(check_output_path(dir / "sub" / "scene.json", inputs));
-}
+// Outputs that are inputs: tests/io/guards/test_run_files.cpp.
 
 }  // namespace
 }  // namespace relrad
