@@ -28,9 +28,12 @@ std::string kind_of(mode_t mode) {
 std::string status_problem(const struct stat& st, std::uint64_t max_bytes,
                            const std::string& kind) {
   if (!S_ISREG(st.st_mode)) return "is " + kind_of(st.st_mode) + ", not a regular file";
-  if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
-    return "is " + format_bytes(static_cast<double>(st.st_size)) + ", more than the " +
-           format_bytes(static_cast<double>(max_bytes)) + " relrad reads for a " + kind;
+  if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
+    std::string size = format_bytes(static_cast<double>(st.st_size));
+    const std::string limit = format_bytes(static_cast<double>(max_bytes));
+    if (size == limit) size = std::to_string(st.st_size) + " bytes";  // just over the limit
+    return "is " + size + ", more than the " + limit + " relrad reads for a " + kind;
+  }
   return "";
 }
 

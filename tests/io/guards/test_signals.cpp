@@ -121,5 +121,10 @@ TEST(Signals, InterruptedSolveLeavesNoOutputAndNoTemporary) {
   interrupt_solve(SIGINT, std::chrono::milliseconds(1500));
 }
 
+// A closed terminal or ssh session (SIGHUP) is handled like SIGTERM: exit 129, nothing left.
+TEST(Signals, HungUpSolveLeavesNoOutputAndNoTemporary) {
+  interrupt_solve(SIGHUP, std::chrono::milliseconds(1500));
+}
+
 }  // namespace
 }  // namespace relrad
