@@ -16,10 +16,8 @@ namespace relrad {
 
 namespace fs = std::filesystem;
 
-namespace {
-
 /// 'p', built piece by piece: g++ 12 warns falsely (-Wrestrict) on "'" + std::string.
-std::string quoted(const fs::path& p) {
+std::string quoted_path(const fs::path& p) {
   std::string text(1, '\'');
   text += p.string();
   text += '\'';
@@ -32,19 +30,21 @@ fs::path folder_of(const fs::path& file) {
   return folder.empty() ? fs::path(".") : folder;
 }
 
+namespace {
+
 /// Refuse early, with the cause in words, what rename or the writer would only fail on later.
 void check_folder(const fs::path& file) {
   const fs::path folder = folder_of(file);
   std::error_code ec;
   const fs::file_status status = fs::status(folder, ec);
   if (!fs::exists(status))
-    throw OutputError("cannot write " + quoted(file) + ": folder " + quoted(folder) +
+    throw OutputError("cannot write " + quoted_path(file) + ": folder " + quoted_path(folder) +
                       " does not exist");
   if (!fs::is_directory(status))
-    throw OutputError("cannot write " + quoted(file) + ": " + quoted(folder) +
+    throw OutputError("cannot write " + quoted_path(file) + ": " + quoted_path(folder) +
                       " is not a folder");
   if (fs::is_directory(fs::status(file, ec)))
-    throw OutputError("cannot write " + quoted(file) + ": it is a folder");
+    throw OutputError("cannot write " + quoted_path(file) + ": it is a folder");
 }
 
 /// Create the temporary exclusively (so its name is ours) to learn early whether the folder takes
@@ -52,8 +52,8 @@ void check_folder(const fs::path& file) {
 void reserve(const fs::path& file, const fs::path& temporary) {
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0)
-    throw OutputError("cannot write " + quoted(file) + ": cannot create a file in " +
-                      quoted(folder_of(file)) + ": " + std::strerror(errno));
+    throw OutputError("cannot write " + quoted_path(file) + ": cannot create a file in " +
+                      quoted_path(folder_of(file)) + ": " + std::strerror(errno));
   ::close(fd);
 }
 
@@ -62,14 +62,14 @@ void reserve(const fs::path& file, const fs::path& temporary) {
 void flush_to_disk(const fs::path& file, const fs::path& temporary) {
   const int fd = ::open(temporary.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0)
-    throw OutputError("cannot write " + quoted(file) + ": the writer left no file (" +
+    throw OutputError("cannot write " + quoted_path(file) + ": the writer left no file (" +
                       std::strerror(errno) + ")");
   const int result = ::fsync(fd);
   const int saved_errno = errno;
   ::close(fd);
   // EINVAL: the file system does not support fsync (e.g. some virtual file systems); harmless.
   if (result != 0 && saved_errno != EINVAL)
-    throw OutputError("cannot write " + quoted(file) + ": flushing to disk failed: " +
+    throw OutputError("cannot write " + quoted_path(file) + ": flushing to disk failed: " +
                       std::strerror(saved_errno));
 }
 
@@ -94,9 +94,9 @@ std::string no_space_message(const fs::path& file) {
   if (::statvfs(folder_of(file).c_str(), &st) != 0) return "";
   const double free_bytes = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
   if (free_bytes >= 1024.0 * 1024.0) return "";
-  return "cannot write " + quoted(file) + ": No space left on device (" +
+  return "cannot write " + quoted_path(file) + ": No space left on device (" +
          std::to_string(static_cast<long long>(free_bytes / 1024.0)) + " kB free in " +
-         quoted(folder_of(file)) + ")";
+         quoted_path(folder_of(file)) + ")";
 }
 
 void rename_into_place(const fs::path& file, const fs::path& temporary) {
@@ -105,8 +105,8 @@ void rename_into_place(const fs::path& file, const fs::path& temporary) {
   if (ec) {
     std::error_code ignored;
     fs::remove(temporary, ignored);
-    throw OutputError("cannot write " + quoted(file) + ": renaming the finished temporary " +
-                      quoted(temporary) + " failed: " + ec.message());
+    throw OutputError("cannot write " + quoted_path(file) + ": renaming the finished temporary " +
+                      quoted_path(temporary) + " failed: " + ec.message());
   }
 }
 

@@ -17,6 +17,12 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// 'file', for messages.
+std::string quoted_path(const std::filesystem::path& file);
+
+/// The folder file is (or will be) in; "." for a bare file name.
+std::filesystem::path folder_of(const std::filesystem::path& file);
+
 /// Writes file atomically. write(temporary) must create the whole output at the path it is given
 /// (a new name in file's folder, with file's extension so format-by-extension writers work) and
 /// throw on failure. On success the temporary is flushed to disk and renamed over file, so an

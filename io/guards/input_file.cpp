@@ -14,20 +14,10 @@ namespace relrad {
 
 namespace {
 
-/// "a FIFO (named pipe)", ... for a file that is not a regular one.
-std::string kind_of(mode_t mode) {
-  if (S_ISDIR(mode)) return "a folder";
-  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
-
 /// The problem with a file whose stat (or fstat) gave st; "" if none.
 std::string status_problem(const struct stat& st, std::uint64_t max_bytes,
                            const std::string& kind) {
-  if (!S_ISREG(st.st_mode)) return "is " + kind_of(st.st_mode) + ", not a regular file";
+  if (!S_ISREG(st.st_mode)) return "is " + file_type_phrase(st.st_mode) + ", not a regular file";
   if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
     std::string size = format_bytes(static_cast<double>(st.st_size));
     const std::string limit = format_bytes(static_cast<double>(max_bytes));
@@ -81,6 +71,15 @@ std::string read_bounded(const std::filesystem::path& file, std::uint64_t max_by
 }
 
 }  // namespace
+
+std::string file_type_phrase(unsigned mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "a special file";
+}
 
 std::string input_file_problem(const std::filesystem::path& file, std::uint64_t max_bytes,
                                const std::string& kind) {

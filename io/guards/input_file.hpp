@@ -21,6 +21,10 @@ inline constexpr std::uint64_t max_csv_file_bytes = std::uint64_t{64} << 20;
 inline constexpr std::uint64_t max_mesh_file_bytes = std::uint64_t{2} << 30;
 inline constexpr std::uint64_t max_solution_file_bytes = std::uint64_t{64} << 30;
 
+/// "a folder", "a FIFO (named pipe)", "a character device", "a block device", "a socket" for a
+/// stat mode that is not a regular file's (also in RunFiles' messages about outputs).
+std::string file_type_phrase(unsigned mode);
+
 /// What is wrong with file as an input of at most max_bytes, in words ("is a FIFO (named pipe),
 /// not a regular file", "is 3.1 GB, more than the 2 GB relrad reads for a mesh file", "does not
 /// exist", "is a symlink loop"), or "" when it is a readable regular file. kind names the file

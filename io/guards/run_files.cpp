@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "io/guards/atomic_file.hpp"
+#include "io/guards/input_file.hpp"
 
 namespace relrad {
 
@@ -20,28 +21,6 @@ namespace {
 
 std::mutex g_active_mutex;
 RunFiles* g_active = nullptr;
-
-/// 'p', built piece by piece: g++ 12 warns falsely (-Wrestrict) on "'" + std::string.
-std::string quoted(const fs::path& p) {
-  std::string text(1, '\'');
-  text += p.string();
-  text += '\'';
-  return text;
-}
-
-std::string kind_of(mode_t mode) {
-  if (S_ISDIR(mode)) return "a folder";
-  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
-
-fs::path folder_of(const fs::path& file) {
-  const fs::path folder = file.parent_path();
-  return folder.empty() ? fs::path(".") : folder;
-}
 
 /// The identity of file, and whether it exists. A missing file is its folder's identity plus
 /// its name; a missing folder, the absolute path itself (no other file can match it).
@@ -114,8 +93,8 @@ void RunFiles::input(const fs::path& file, const std::string& role) {
   const Identity id = identify(file, st, exists);
   if (!exists) return;  // the reader says that it does not exist
   if (const Entry* out = find(m_outputs, id))
-    throw FileConflictError("output " + quoted(out->file) + " (" + out->role + ") is the " +
-                            role + " " + quoted(file) +
+    throw FileConflictError("output " + quoted_path(out->file) + " (" + out->role + ") is the " +
+                            role + " " + quoted_path(file) +
                             "; writing it would destroy an input: choose another output path");
   m_inputs.emplace(id, Entry{file, role, id});
 }
@@ -125,18 +104,18 @@ void RunFiles::output(const fs::path& file, const std::string& role) {
   bool exists = false;
   const Identity id = identify(file, st, exists);
   if (!exists && ::stat(file.c_str(), &st) != 0 && errno == ELOOP)
-    throw FileConflictError("output " + quoted(file) + " (" + role + ") is a symlink loop");
+    throw FileConflictError("output " + quoted_path(file) + " (" + role + ") is a symlink loop");
   if (exists && !S_ISREG(st.st_mode))
-    throw FileConflictError("output " + quoted(file) + " (" + role + ") is " +
-                            kind_of(st.st_mode) +
+    throw FileConflictError("output " + quoted_path(file) + " (" + role + ") is " +
+                            file_type_phrase(st.st_mode) +
                             ": relrad writes only regular files, which it would put in its place");
   if (const Entry* in = find(m_inputs, id))
-    throw FileConflictError("output " + quoted(file) + " (" + role + ") is the " + in->role +
-                            " " + quoted(in->file) +
+    throw FileConflictError("output " + quoted_path(file) + " (" + role + ") is the " + in->role +
+                            " " + quoted_path(in->file) +
                             "; writing it would destroy an input: choose another output path");
   if (const Entry* out = find(m_outputs, id))
-    throw FileConflictError("output " + quoted(file) + " (" + role + ") is also the output " +
-                            quoted(out->file) + " (" + out->role +
+    throw FileConflictError("output " + quoted_path(file) + " (" + role + ") is also the output " +
+                            quoted_path(out->file) + " (" + out->role +
                             "): one run would write it twice");
   m_outputs.emplace(id, Entry{file, role, id});
 }

@@ -68,15 +68,6 @@ TEST(FullDisk, EveryWriterSaysNoSpaceAndNamesTheFile) {
   }
 }
 
-/// The pid of a process that has ended.
-pid_t dead_pid() {
-  const pid_t pid = fork();
-  if (pid == 0) _exit(0);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return pid;
-}
-
 // What a SIGKILL leaves (a temporary of a dead process) is removed by the next solve, view or
 // fly writing into that folder; another live process's temporary is not touched.
 TEST(StaleTemporaries, TheNextRunInTheFolderRemovesThem) {

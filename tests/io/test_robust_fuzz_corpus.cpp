@@ -50,7 +50,9 @@ TEST(FuzzCorpus, ObserverAndPathInputsGiveAResultOrAnInputError) {
   for (const fs::path& file : inputs("observer_path")) {
     SCOPED_TRACE(file.string());
     const int valid = read_observer_and_path(read_bytes(file));
-    if (file.filename().string().starts_with("regression-")) EXPECT_EQ(valid, 0);
+    if (file.filename().string().starts_with("regression-")) {
+      EXPECT_EQ(valid, 0);
+    }
     valid_paths += file.filename() == "path_uniform.json" && valid >= 1;
   }
   EXPECT_EQ(valid_paths, 1);

@@ -49,6 +49,16 @@ inline void write_bytes(const fs::path& file, const std::string& bytes) {
   std::ofstream(file, std::ios::binary) << bytes;
 }
 
+/// The pid of a process that has ended (a forked child, waited for), for temporaries that a
+/// killed run would leave.
+inline pid_t dead_pid() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return pid;
+}
+
 /// A fresh folder under the system's temporary folder, removed with everything in it.
 struct TempFolder {
   fs::path path;

@@ -123,15 +123,6 @@ TEST(RunFiles, FilesAScenesReadsJoinTheActiveRun) {
   EXPECT_GT(load_scene(dir / "scene.json", d).mesh.face_count(), 0);
 }
 
-/// The pid of a process that has ended (a forked child, waited for).
-pid_t dead_pid() {
-  const pid_t pid = fork();
-  if (pid == 0) _exit(0);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return pid;
-}
-
 TEST(RunFiles, StaleTemporariesOfDeadProcessesOfThisHostAreRemoved) {
   const TempFolder folder("run-files-stale");
   const fs::path& dir = folder.path;
