@@ -68,6 +68,35 @@ TEST(FullDisk, EveryWriterSaysNoSpaceAndNamesTheFile) {
   }
 }
 
+// Inputs over their limit are refused by size before a byte is read (the issue's 1 GB CSV ended
+// in "std::bad_alloc" naming no file). Sparse files: they take no disk space.
+TEST(InputLimits, OversizedCsvAndMeshAreRefusedNamingTheFileAndTheLimit) {
+  const TempFolder folder("input-limits");
+  const fs::path& dir = folder.path;
+  fs::resize_file((write_bytes(dir / "huge.csv", "nm,v\n"), dir / "huge.csv"), std::uintmax_t{1} << 30);
+  fs::resize_file((write_bytes(dir / "huge.obj", "v 0 0 0\n"), dir / "huge.obj"), std::uintmax_t{3} << 30);
+  fs::resize_file((write_bytes(dir / "huge.json", "{"), dir / "huge.json"), std::uintmax_t{100} << 20);
+  write_bytes(dir / "scene.json", R"({"format_version": 1,
+      "spectra": {"s": {"type": "tabulated", "file": "huge.csv", "column": "v", "extend": "clamp"}},
+      "materials": {"m": {"reflectance": "s", "emission": 1}},
+      "shapes": [{"type": "mesh", "file": "huge.obj", "material": "m"}]})");
+  const CliRun r = run_relrad("check " + (dir / "scene.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("/spectra/s/file: cannot open spectrum file \"huge.csv\": it is 1.07 GB, "
+                          "more than the 67.1 MB relrad reads for a spectrum file"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("/shapes/0/file: cannot open mesh file \"huge.obj\": it is 3.22 GB, more "
+                          "than the 2.15 GB relrad reads for a mesh file"),
+            std::string::npos)
+      << r.output;
+  const CliRun j = run_relrad("check " + (dir / "huge.json").string());
+  EXPECT_EQ(j.exit_code, 1) << j.output;
+  EXPECT_NE(j.output.find("huge.json: cannot open scene file: it is 105 MB, more than the 67.1 MB"),
+            std::string::npos)
+      << j.output;
+}
+
 // What a SIGKILL leaves (a temporary of a dead process) is removed by the next solve, view or
 // fly writing into that folder; another live process's temporary is not touched.
 TEST(StaleTemporaries, TheNextRunInTheFolderRemovesThem) {
