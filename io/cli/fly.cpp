@@ -326,6 +326,9 @@ int run_fly(const FlyArgs& a) {
   const FlyPath path = read_path(a.path);  // every frame's pose checked
   const std::vector<WorldlineState> states = frame_states(path.worldline, path.schedule);
   const auto [first, last] = frame_range(a.frames, path.schedule.count);
+  // Usage errors (--seed, --size, --sky-value, ...) before the folder is made or a file read.
+  const CameraSpec base = observer_spec(a.observer);
+  const ShadingOptions shading = shading_options(a.shading);
   make_folder(a.out_dir);
   std::vector<int> todo, done_before;
   for (int k = first; k < last && !a.collect; ++k)
@@ -339,8 +342,7 @@ int run_fly(const FlyArgs& a) {
   if (!todo.empty()) {
     const Solution solution = read_solution(a.solution);
     const SceneView view(solution);
-    Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),
-                 {}, {}, fingerprint};
+    Sequence seq{a, path, view, states, base, shading, {}, {}, fingerprint};
     seq.tone.quantity = *parse_quantity(a.display.quantity);
     seq.tone.curve = *parse_tone_curve(a.display.tone);
     seq.tone.exposure =
