@@ -49,6 +49,16 @@ inline void write_bytes(const fs::path& file, const std::string& bytes) {
   std::ofstream(file, std::ios::binary) << bytes;
 }
 
+/// The pid of a process that has ended (a forked child, waited for), for temporaries that a
+/// killed run would leave.
+inline pid_t dead_pid() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return pid;
+}
+
 /// A fresh folder under the system's temporary folder, removed with everything in it.
 struct TempFolder {
   fs::path path;
@@ -69,8 +79,10 @@ struct TempFolder {
 /// Every regular file below folder (relative path -> bytes).
 inline std::map<std::string, std::string> snapshot(const fs::path& folder) {
   std::map<std::string, std::string> files;
+  // error_code forms: a folder may hold symlink loops and FIFOs (the catalogue's special files).
+  std::error_code ec;
   for (const auto& entry : fs::recursive_directory_iterator(folder))
-    if (entry.is_regular_file())
+    if (entry.is_regular_file(ec))
       files[fs::relative(entry.path(), folder).string()] = read_bytes(entry.path());
   return files;
 }
