@@ -58,6 +58,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CIE_CSV})
 function(relrad_library name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
   list(FILTER sources EXCLUDE REGEX "/io/cli/main/")
+  # The OpenImageIO half of image writing is the module relrad_image, below.
+  list(FILTER sources EXCLUDE REGEX "/io/formats/image/image_(file|module)\\.cpp$")
   add_library(relrad_${name} STATIC ${sources})
   target_include_directories(relrad_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)
@@ -74,11 +76,25 @@ relrad_library(view)
 target_link_libraries(relrad_view PUBLIC relrad_radiosity)
 relrad_library(io)
 target_link_libraries(relrad_io PUBLIC relrad_view nlohmann_json::nlohmann_json CLI11::CLI11
-                                       VTK::CommonCore VTK::CommonDataModel VTK::IOCore VTK::IOXML
-                                       PkgConfig::OIIO)
+                                       VTK::CommonCore VTK::CommonDataModel VTK::IOCore VTK::IOXML)
+
+# Image writing through OpenImageIO is a module that relrad loads when it first writes an image
+# (io/formats/image/image_module.hpp): OpenImageIO's ~260 shared libraries cost 0.3 s of every
+# start otherwise. Its other symbols come from the executable (ENABLE_EXPORTS); its own functions
+# bind inside it (-Bsymbolic-functions), not to relrad's loaders of the same name.
+add_library(relrad_image MODULE io/formats/image/image_file.cpp io/formats/image/image_module.cpp)
+target_include_directories(relrad_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(relrad_image PRIVATE RELRAD_VERSION="${RELRAD_VERSION}")
+target_link_libraries(relrad_image PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json
+                                           Eigen3::Eigen OpenMeshCore embree TBB::tbb)
+target_link_options(relrad_image PRIVATE -Wl,-Bsymbolic-functions)
+target_compile_definitions(relrad_io PRIVATE RELRAD_IMAGE_MODULE="$<TARGET_FILE:relrad_image>")
 
 add_executable(relrad io/cli/main/relrad_main.cpp)
 target_link_libraries(relrad PRIVATE relrad_io)
+set_target_properties(relrad PROPERTIES ENABLE_EXPORTS ON)
+add_dependencies(relrad relrad_image)
 
 if(RELRAD_TESTS)
   enable_testing()

@@ -1,5 +1,6 @@
 // build_patch_mesh: clean, remesh (CGAL, see remesh.cpp), split creases, combine, report.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 
@@ -12,6 +13,33 @@
 namespace relrad {
 
 namespace {
+
+/// Meshing work counted in expected faces (area / edge^2 per surface remeshed), reported to
+/// MeshingOptions::progress as a fraction of the planned total. Thread-safe.
+class MeshingProgress {
+ public:
+  explicit MeshingProgress(const std::function<void(double)>& report) : m_report(report) {}
+  void plan(double faces) { m_total += faces; }
+  void add(double faces) {
+    if (!m_report) return;
+    const double done = m_done.fetch_add(faces) + faces;
+    m_report(m_total > 0 ? std::min(done / m_total, 1.0) : 1.0);
+  }
+  void finish() {
+    if (m_report) m_report(1.0);
+  }
+
+ private:
+  const std::function<void(double)>& m_report;
+  double m_total = 0.0;
+  std::atomic<double> m_done{0.0};
+};
+
+/// Expected faces of a surface remeshed at edge (m): its area over an edge's square; a surface
+/// kept as it is costs its triangles.
+double meshing_work(const TriMesh& clean, double edge) {
+  return edge > 0 ? mesh_area(clean) / (edge * edge) : static_cast<double>(clean.n_faces());
+}
 
 /// One surface meshed at target (m; <= 0 keeps its triangles), creases split.
 TriMesh mesh_surface(const TriMesh& clean, double target, double sharp_angle_deg) {
@@ -53,7 +81,7 @@ void edge_statistics(const PatchMesh& patches, const std::vector<double>& target
 void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<int>& automatic,
                          int fixed_faces, const MeshingOptions& options,
                          std::vector<TriMesh>& meshed, std::vector<double>& target,
-                         MeshingReport& report) {
+                         MeshingReport& report, MeshingProgress& progress) {
   const int wanted = std::max(options.patch_count - fixed_faces, 2 * static_cast<int>(automatic.size()));
   if (wanted != options.patch_count - fixed_faces)
     report.warnings.push_back("patch count " + std::to_string(options.patch_count) +
@@ -66,6 +94,8 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
   // triangles at the target. Starting from that usually saves one of the passes below.
   constexpr double cgal_edge_ratio = 0.885;
   double edge = edge_for_patch_count(area, wanted) / cgal_edge_ratio;
+  // Planned: two passes at the first edge (most scenes need one or two).
+  for (int i : automatic) progress.plan(2 * meshing_work(clean[i], edge));
   int best_error = -1;
   constexpr int max_passes = 4;
   for (int pass = 1; pass <= max_passes; ++pass) {
@@ -74,6 +104,7 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
     // parallel: the same meshes for any thread count.
     tbb::parallel_for(std::size_t{0}, automatic.size(), [&](std::size_t k) {
       trial[k] = mesh_surface(clean[automatic[k]], edge, options.sharp_angle_deg);
+      if (pass <= 2) progress.add(meshing_work(clean[automatic[k]], edge));
     });
     int count = 0;
     for (const TriMesh& m : trial) count += static_cast<int>(m.n_faces());
@@ -102,10 +133,15 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
   std::vector<double> target(n, 0.0);
   std::vector<int> automatic;
   int fixed_faces = 0;
+  MeshingProgress progress(options.progress);
   for (std::size_t i = 0; i < n; ++i) {
     clean[i] = clean_surface(surfaces[i].mesh, surfaces[i].name, report);
     if (clean[i].n_faces() == 0)
       report.warnings.push_back("surface '" + surfaces[i].name + "' has no faces");
+    if (surfaces[i].target_edge_m > 0 || options.patch_count <= 0)
+      progress.plan(meshing_work(clean[i], surfaces[i].target_edge_m));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
     if (surfaces[i].target_edge_m <= 0 && options.patch_count > 0) {
       automatic.push_back(static_cast<int>(i));
       continue;
@@ -113,14 +149,16 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
     target[i] = std::max(surfaces[i].target_edge_m, 0.0);
     meshed[i] = mesh_surface(clean[i], target[i], options.sharp_angle_deg);
     fixed_faces += static_cast<int>(meshed[i].n_faces());
+    progress.add(meshing_work(clean[i], target[i]));
   }
   if (!automatic.empty())
-    mesh_to_patch_count(clean, automatic, fixed_faces, options, meshed, target, report);
+    mesh_to_patch_count(clean, automatic, fixed_faces, options, meshed, target, report, progress);
 
   PatchMesh patches;
   for (std::size_t i = 0; i < n; ++i)
     patches.append(meshed[i], surfaces[i].material, surfaces[i].name);
   edge_statistics(patches, target, report);
+  progress.finish();
   return patches;
 }
 

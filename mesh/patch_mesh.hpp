@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,9 +40,13 @@ struct MeshingReport {
 /// from the input, at most 4 passes); 0 keeps such surfaces' input triangles. Edges whose
 /// faces' normals differ by more than sharp_angle_deg (degrees) are creases: kept by the
 /// remesher and split in the final mesh.
+/// progress (optional) receives the fraction of the meshing work done, in [0, 1], from any
+/// thread (calls may overlap): remeshing's work is counted in expected faces (area / edge^2),
+/// and a patch_count search's passes after the second count as nothing (it reaches 1 at the end).
 struct MeshingOptions {
   int patch_count = 0;
   double sharp_angle_deg = 30.0;
+  std::function<void(double)> progress = {};
 };
 
 /// All surfaces as one triangle mesh. Per face: material, surface index, area (m^2), unit normal

@@ -22,31 +22,103 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-/// Subdivision level of every face from the apparent directions of the patch vertices.
-std::vector<int> face_levels(const PatchMesh& mesh, const ObserverFrame& frame,
-                             const ApparentMeshOptions& options) {
-  std::vector<Eigen::Vector3d> dir(mesh.vertex_count());
-  for (int v = 0; v < mesh.vertex_count(); ++v)
-    dir[v] = apparent_position(frame, mesh.point(v)).normalized();
-  const double limit = options.max_edge_angle_deg * std::numbers::pi / 180.0;
-  std::vector<int> wanted(mesh.face_count(), 0);
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    auto t = mesh.triangle(f);
-    double widest = 0.0;
-    for (int e = 0; e < 3; ++e)
-      widest = std::max(widest, angle_between(dir[t[e]], dir[t[(e + 1) % 3]]));
-    // A vertex at the observer has no direction (NaN): subdivide that patch fully.
-    if (!std::isfinite(widest)) widest = std::numbers::pi;
-    wanted[f] = widest > limit ? static_cast<int>(std::ceil(std::log2(widest / limit))) : 0;
+/// Key of the undirected patch edge (a, b), vertex ids of a mesh with `count` vertices.
+long long edge_key(int a, int b, int count) {
+  return static_cast<long long>(std::min(a, b)) * count + std::max(a, b);
+}
+
+}  // namespace
+
+double apparent_bend(const ObserverFrame& frame, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+  const Eigen::Vector3d a = apparent_position(frame, p), b = apparent_position(frame, q);
+  const Eigen::Vector3d normal = a.cross(b);
+  const double scale = a.norm() * b.norm();
+  // An end at the observer has no direction: the whole view may lie along the segment.
+  if (!(scale > 0.0) || !std::isfinite(scale)) return std::numbers::pi;
+  // Ends seen in one direction (a segment pointing at the observer): the chord is a point.
+  const bool radial = normal.norm() <= 1e-12 * scale;
+  double worst = 0.0;
+  for (double t : {0.25, 0.5, 0.75}) {
+    const Eigen::Vector3d m = apparent_position(frame, p + t * (q - p));
+    const double length = m.norm();
+    if (!(length > 0.0) || !std::isfinite(length)) return std::numbers::pi;
+    worst = std::max(worst, radial ? angle_between(a, m)
+                                   : std::asin(std::min(1.0, std::abs(normal.dot(m)) /
+                                                                 (normal.norm() * length))));
   }
-  int cap = std::max(0, options.max_level);
+  return worst;
+}
+
+namespace {
+
+/// The level L (2^L equal pieces) at which every piece of the scene segment p-q bends by at
+/// most limit (radians) as seen, found by halving only the pieces that bend more; max_level at
+/// most.
+int bend_level(const ObserverFrame& frame, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+               double limit, int max_level, int depth = 0) {
+  if (depth >= max_level || apparent_bend(frame, p, q) <= limit) return depth;
+  const Eigen::Vector3d mid = 0.5 * (p + q);
+  return std::max(bend_level(frame, p, mid, limit, max_level, depth + 1),
+                  bend_level(frame, mid, q, limit, max_level, depth + 1));
+}
+
+/// Subdivision levels: per undirected patch edge (edge_key), the level its bend needs, and per
+/// face the least level of its three edges (a face is split no finer than its straightest
+/// edge; its finer edges are met by fans, see MeshBuilder::add_cell).
+struct Levels {
+  std::vector<int> face;
+  std::unordered_map<long long, int> edge;
+};
+
+/// Triangles the builder makes for a face at level f with edge levels e (fans add about one
+/// triangle per extra edge point).
+long long triangle_estimate(int f, const std::array<int, 3>& e) {
+  long long count = 1LL << (2 * f);
+  for (int level : e) count += (1LL << level) - (1LL << f);
+  return count;
+}
+
+Levels subdivision_levels(const PatchMesh& mesh, const ObserverFrame& frame,
+                          const ApparentMeshOptions& options) {
+  const double limit = options.max_edge_angle_deg * std::numbers::pi / 180.0;
+  std::vector<std::array<int, 2>> ends;
+  std::unordered_map<long long, int> index;
+  std::vector<std::array<int, 3>> face_edges(mesh.face_count());
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const auto t = mesh.triangle(f);
+    for (int z = 0; z < 3; ++z) {  // edge z is opposite corner z, as in MeshBuilder
+      const int a = t[(z + 1) % 3], b = t[(z + 2) % 3];
+      auto [it, added] = index.try_emplace(edge_key(a, b, mesh.vertex_count()),
+                                           static_cast<int>(ends.size()));
+      if (added) ends.push_back({a, b});
+      face_edges[f][z] = it->second;
+    }
+  }
+  std::vector<int> wanted(ends.size());
+  const int top = std::max(0, options.max_level);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ends.size()), [&](const auto& r) {
+    for (size_t e = r.begin(); e != r.end(); ++e)
+      wanted[e] = bend_level(frame, mesh.point(ends[e][0]), mesh.point(ends[e][1]), limit, top);
+  });
+  // Lower the cap until the mesh fits max_triangles.
+  int cap = top;
   for (;; --cap) {
     long long triangles = 0;
-    for (int w : wanted) triangles += 1LL << (2 * std::min(w, cap));
+    for (const auto& fe : face_edges) {
+      std::array<int, 3> e{};
+      for (int z = 0; z < 3; ++z) e[z] = std::min(wanted[fe[z]], cap);
+      triangles += triangle_estimate(std::min({e[0], e[1], e[2]}), e);
+    }
     if (triangles <= options.max_triangles || cap == 0) break;
   }
-  for (int& w : wanted) w = std::min(w, cap);
-  return wanted;
+  Levels levels;
+  levels.face.resize(mesh.face_count());
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const auto& fe = face_edges[f];
+    levels.face[f] = std::min({wanted[fe[0]], wanted[fe[1]], wanted[fe[2]], cap});
+  }
+  for (const auto& [key, e] : index) levels.edge[key] = std::min(wanted[e], cap);
+  return levels;
 }
 
 /// Identity of a subdivision vertex shared between faces: (material, lower vertex id, higher
@@ -64,34 +136,13 @@ struct VertexKeyHash {
   }
 };
 
-/// Key of the undirected patch edge (a, b), vertex ids of a mesh with `count` vertices.
-long long edge_key(int a, int b, int count) {
-  return static_cast<long long>(std::min(a, b)) * count + std::max(a, b);
-}
-
-/// Level of every patch edge: the finest of the faces that share it (whatever their material),
-/// so that both sides split it alike. A coarse face next to a finer one then fans its boundary
-/// triangles to the finer edge's points instead of leaving T-junctions, which would open cracks
-/// once the finer side's edge curves as seen.
-std::unordered_map<long long, int> edge_levels(const PatchMesh& mesh, const std::vector<int>& level) {
-  std::unordered_map<long long, int> out;
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    const auto t = mesh.triangle(f);
-    for (int e = 0; e < 3; ++e) {
-      int& l = out[edge_key(t[e], t[(e + 1) % 3], mesh.vertex_count())];
-      l = std::max(l, level[f]);
-    }
-  }
-  return out;
-}
-
 /// Topology and scene-frame points; shading and apparent positions come later, in parallel.
 class MeshBuilder {
  public:
-  MeshBuilder(const PatchMesh& mesh, ApparentMesh& out, const std::vector<int>& levels,
-              int max_level)
-      : m_mesh(mesh), m_out(out), m_edge_levels(edge_levels(mesh, levels)),
-        m_max_level(max_level) {}
+  /// edge_levels: every patch edge's level (edge_key), at least that of the faces beside it.
+  MeshBuilder(const PatchMesh& mesh, ApparentMesh& out,
+              const std::unordered_map<long long, int>& edge_levels, int max_level)
+      : m_mesh(mesh), m_out(out), m_edge_levels(edge_levels), m_max_level(max_level) {}
 
   /// Split the face into 4^level triangles; grid points are barycentric k = (n - i - j, i, j)
   /// over n = 2^level. Face edge z is the one where k[z] = 0.
@@ -208,7 +259,7 @@ class MeshBuilder {
 
   const PatchMesh& m_mesh;
   ApparentMesh& m_out;
-  std::unordered_map<long long, int> m_edge_levels;
+  const std::unordered_map<long long, int>& m_edge_levels;
   int m_max_level;
   std::vector<int> m_grid;  // the current face's grid vertices, (n + 1)^2, -1 = not made yet
   std::unordered_map<VertexKey, int, VertexKeyHash> m_shared;
@@ -220,12 +271,13 @@ ApparentMesh build_apparent_mesh(const SceneView& view, const Shader& shader,
                                  const ObserverFrame& frame, const Camera* camera,
                                  const ApparentMeshOptions& options) {
   const PatchMesh& mesh = view.mesh();
-  const std::vector<int> levels = face_levels(mesh, frame, options);
-  const int top = levels.empty() ? 0 : *std::max_element(levels.begin(), levels.end());
+  const Levels levels = subdivision_levels(mesh, frame, options);
+  int top = 0;
+  for (const auto& [key, level] : levels.edge) top = std::max(top, level);
   ApparentMesh out;
   out.camera_axes = camera != nullptr;
-  MeshBuilder builder(mesh, out, levels, top);
-  for (int f = 0; f < mesh.face_count(); ++f) builder.add_face(f, levels[f]);
+  MeshBuilder builder(mesh, out, levels.edge, top);
+  for (int f = 0; f < mesh.face_count(); ++f) builder.add_face(f, levels.face[f]);
 
   const size_t n = out.vertex_patch.size();
   out.positions.resize(n);

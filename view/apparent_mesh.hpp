@@ -13,15 +13,25 @@
 
 namespace relrad {
 
-/// Subdivision controls. Each patch is split 1-to-4 uniformly, level L giving 2^L segments
-/// per edge, with L the smallest level at which every segment of its edges subtends at most
-/// max_edge_angle_deg as seen by the observer (estimated as the edge's angle / 2^L), capped at
-/// max_level; if the mesh would exceed max_triangles, max_level is lowered until it fits.
+/// Subdivision controls. A straight patch edge is seen curved (aberration); it is split into
+/// 2^L equal pieces, L the smallest level at which every piece bends by at most
+/// max_edge_angle_deg as seen (apparent_bend), found by halving only the pieces that bend more,
+/// capped at max_level. A patch is split uniformly to the level of its least-split edge, and
+/// fans its boundary cells to its finer edges' points: patches far away or seen straight stay
+/// whole. If the mesh would exceed about max_triangles, max_level is lowered until it fits.
+/// The default bend, 0.02 degrees, is a quarter of a pixel at 640x480 and a 40 degree field.
 struct ApparentMeshOptions {
-  double max_edge_angle_deg = 0.5;
+  double max_edge_angle_deg = 0.02;
   int max_level = 6;
   long long max_triangles = 4'000'000;
 };
+
+/// How far the apparent image of the scene segment p-q (m) bends away from the straight
+/// segment between its apparent ends, radians: the largest angle, over the points at 1/4, 1/2
+/// and 3/4 of it, between the point's apparent direction and the plane through the observer
+/// and the apparent ends (the plane a straight segment between them is seen in). pi if an end
+/// is at the observer.
+double apparent_bend(const ObserverFrame& frame, const Eigen::Vector3d& p, const Eigen::Vector3d& q);
 
 /// The mesh in the observer's coordinates, m. Positions are relative to the observer at the
 /// observation event. With a camera, axes are the camera's: x = right, y = up, z = -forward
@@ -40,7 +50,7 @@ struct ApparentMesh {
   std::vector<Eigen::Vector3d> scene_position_m;
   std::vector<double> doppler;
   std::vector<Eigen::Vector3d> xyz, linear_srgb;
-  /// Per triangle: its patch and subdivision level.
+  /// Per triangle: its patch and its patch's subdivision level (its edges may be finer).
   std::vector<int> triangle_patch, triangle_level;
   /// Whether positions are in the camera basis (see above) or the boost axes.
   bool camera_axes = false;

@@ -12,6 +12,13 @@
 
 namespace relrad {
 
+/// Samples per pixel of the commands (view, fly) when none is given: with correlated
+/// multi-jittered sampling (pixel_sampler.hpp) a straight edge crosses at most 2 sqrt(n) - 1 of
+/// a pixel's n strata, so its coverage is off by at most sqrt((2 sqrt(n) - 1) / 4) / n RMS:
+/// 0.083 of a pixel at 16 (1 sample: up to 0.5, a ragged edge). CameraSpec's own default of 1
+/// serves passes that need no antialiasing (the exposure pass, tests of single rays).
+inline constexpr int default_samples_per_pixel = 16;
+
 /// Everything that defines a picture. Directions need not be unit vectors.
 struct CameraSpec {
   /// The event where the picture is taken, in the scene frame S: position in m, time in s.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/cli/cli.hpp"
+#include "io/cli/progress.hpp"
 #include "io/diagnostics.hpp"
 #include "io/formats/scene/scene_reader.hpp"
 #include "radiosity/cie.hpp"
@@ -69,10 +70,18 @@ void print_summary(const Scene& scene, std::ostream& out) {
 
 CommandAction add_check_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
+  auto quiet = std::make_shared<bool>(false);
   app.add_option("scene", *file, "Scene description (JSON)")->required();
-  return [file]() {
+  app.add_flag("-q,--quiet", *quiet, "No progress bar");
+  return [file, quiet]() {
     Diagnostics diagnostics;
-    const Scene scene = load_scene(*file, diagnostics);  // InputError: printed by run_cli
+    Scene scene;
+    {
+      ProgressBar progress(*quiet, {{"meshing", 1.0}});
+      progress.update("meshing", 0.0);
+      // InputError: printed by run_cli (the bar's line is ended first, by its destructor).
+      scene = load_scene(*file, diagnostics, [&progress](double f) { progress.update("meshing", f); });
+    }
     print_summary(scene, std::cout);
     std::cout << "OK: the scene is valid\n";
     return exit_ok;

@@ -1,10 +1,13 @@
 #include "io/cli/cli.hpp"
 
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <map>
+#include <memory>
 
 #include "io/diagnostics.hpp"
+#include "io/cli/usage_hints.hpp"
 #include "io/guards/signals.hpp"
 
 namespace relrad {
@@ -20,6 +23,9 @@ int run_cli(int argc, char** argv) {
   CLI::App app{"relrad: relativistic spectral radiosity for stationary scenes"};
   app.require_subcommand(1);
   add_version(app);
+  // Subcommands inherit both: --help shows every option's default (io/cli/usage_hints.hpp).
+  app.option_defaults()->always_capture_default();
+  app.formatter(std::make_shared<HelpFormatter>());
 
   std::map<CLI::App*, CommandAction> actions;
   auto add = [&](const char* name, const char* description, auto add_command) {
@@ -43,6 +49,12 @@ int run_cli(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // A mistyped command or option: name it and the nearest valid one, not only CLI11's text.
+    if (const std::string hint = usage_hint(app, {argv + std::min(argc, 1), argv + argc});
+        !hint.empty()) {
+      std::cerr << "Error: " << hint << "\nRun with --help for more information.\n";
+      return exit_usage_error;
+    }
     app.exit(e);
     return exit_usage_error;
   }

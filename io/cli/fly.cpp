@@ -41,7 +41,8 @@ struct FlyArgs {
   ShadingArgs shading;
   DisplayArgs display;
   bool exr = false, fields = false, apparent = false, mp4 = false, collect = false, quiet = false;
-  double fps = 30.0, apparent_angle_deg = 0.5;
+  double fps = 30.0;
+  ApparentMeshOptions apparent_mesh;
 };
 
 /// Names of a frame's files, in DIR.
@@ -98,7 +99,7 @@ std::string settings_fingerprint(const FlyArgs& a) {
   s["observer"] = {o.fov_deg, o.size, o.spp, o.seed};
   s["shading"] = {sh.mode, sh.truncate, sh.sky, sh.sky_value, sh.wavelengths};
   s["display"] = {a.display.quantity, a.display.tone, a.display.exposure.value_or(0.0)};
-  s["apparent_angle_deg"] = a.apparent_angle_deg;
+  s["apparent_angle_deg"] = a.apparent_mesh.max_edge_angle_deg;
   s["version"] = RELRAD_VERSION;
   return fnv1a_hex(s.dump());
 }
@@ -141,7 +142,8 @@ void remove_temporaries(const fs::path& dir, const std::vector<FrameFiles>& fram
   }
 }
 
-/// Half-open frame range "A:B" (either end may be omitted), clipped to [0, count).
+/// Half-open frame range "A:B" (either end may be omitted), clipped to [0, count): a shard past
+/// the end of the path (a farm's array larger than the path) renders nothing.
 std::pair<int, int> frame_range(const std::string& text, int count) {
   if (text.empty()) return {0, count};
   const auto colon = text.find(':');
@@ -159,10 +161,9 @@ std::pair<int, int> frame_range(const std::string& text, int count) {
       throw CLI::ValidationError("--frames", "A and B must be integers >= 0");
     return v;
   };
-  const int a = number(text.substr(0, colon), 0),
-            b = std::min(number(text.substr(colon + 1), count), count);
+  const int a = number(text.substr(0, colon), 0), b = number(text.substr(colon + 1), count);
   if (a > b) throw CLI::ValidationError("--frames", "A must not exceed B");
-  return {a, b};
+  return {std::min(a, count), std::min(b, count)};
 }
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -210,12 +211,10 @@ struct Sequence {
       if (is_image_path(name)) write_image(dir / name, image, tone, meta);
     FieldMetadata field_meta(meta.begin(), meta.end());
     field_meta.emplace_back("tau_s", nlohmann::json(s.tau_s).dump());
-    ApparentMeshOptions mesh_options;
-    mesh_options.max_edge_angle_deg = args.apparent_angle_deg;
     write_observer_files(view, camera, shading, tone,
                          args.fields ? dir / numbered("fields", k, ".vtp") : fs::path(),
                          args.apparent ? dir / numbered("apparent", k, ".vtp") : fs::path(),
-                         field_meta, mesh_options);
+                         field_meta, args.apparent_mesh);
     write_file_atomically(dir / files.sidecar, [&](const fs::path& tmp) {
       std::ofstream out(tmp);
       out << side.dump(2) << '\n';
@@ -302,6 +301,25 @@ bool encode_mp4(const FlyArgs& a) {
   return ok;
 }
 
+/// The "wrote" lines: each kind of frame file once, with the frames written (k's list is
+/// rendered frames, in order), then frames.json and the collections.
+void print_written(const FlyArgs& a, const std::vector<int>& rendered) {
+  if (!rendered.empty()) {
+    const FrameFiles first = frame_files(a, rendered.front()), last = frame_files(a, rendered.back());
+    std::vector<std::string> names = first.outputs, final_names = last.outputs;
+    names.push_back(first.sidecar);
+    final_names.push_back(last.sidecar);
+    for (size_t i = 0; i < names.size(); ++i)
+      std::cout << "wrote " << (a.out_dir / names[i]).string()
+                << (rendered.size() > 1 ? " ... " + final_names[i] : std::string()) << " ("
+                << rendered.size() << (rendered.size() == 1 ? " file)\n" : " files)\n");
+  }
+  std::cout << "wrote " << (a.out_dir / "frames.json").string() << '\n';
+  for (const auto& [wanted, name] : {std::pair{a.fields, "fields.pvd"}, {a.apparent, "apparent.pvd"}})
+    if (wanted && fs::exists(a.out_dir / name))
+      std::cout << "wrote " << (a.out_dir / name).string() << '\n';
+}
+
 int run_fly(const FlyArgs& a) {
   const FlyPath path = read_path(a.path);
   const std::vector<WorldlineState> states = frame_states(path.worldline, path.schedule);
@@ -324,6 +342,8 @@ int run_fly(const FlyArgs& a) {
   if (!todo.empty()) {
     const fs::path inputs[] = {a.solution, a.path};
     check_output_path(a.out_dir / "frames.json", inputs);
+    ProgressBar progress(a.quiet, {{"reading", 0.02}, {"frames", 1.0}});
+    progress.update("reading", 0.0);
     const Solution solution = read_solution(a.solution);
     const SceneView view(solution);
     Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),
@@ -335,7 +355,6 @@ int run_fly(const FlyArgs& a) {
                           seq.tone.quantity);
     seq.metadata = {{"solution", a.solution.filename().string()},
                     {"path", a.path.filename().string()}};
-    ProgressBar progress(a.quiet);
     std::atomic<int> done{0};
     progress.update("frames", 0.0);
     // One frame per task; each render is itself parallel, and running frames side by side
@@ -354,6 +373,7 @@ int run_fly(const FlyArgs& a) {
     std::cout << "rendered " << todo.size() << " frames (" << (last - first - todo.size())
               << " already complete); " << present << " of " << path.schedule.count
               << " frames in " << a.out_dir.string() << '\n';
+  if (!a.quiet) print_written(a, todo);
   if (a.mp4) {
     if (present < path.schedule.count)
       std::cerr << "Warning: not all frames are present yet; no mp4 written\n";
@@ -374,10 +394,12 @@ CommandAction add_fly_command(CLI::App& app) {
   app.add_option("path", a->path, "Path file (JSON): worldline, camera orientation, frames")
       ->required();
   app.add_option("-o,--output", a->out_dir, "Output folder")->required();
-  app.add_option("--frames", a->frames, "Render only frames A..B-1 (half-open, from 0)");
+  app.add_option("--frames", a->frames, "Render only frames A:B, i.e. A to B-1 (from 0; either end may be left out; "
+                 "default: every frame)");
   app.add_option("--fov", a->observer.fov_deg, "Vertical field of view, degrees in (0, 180)");
   app.add_option("--size", a->observer.size, "Image size WIDTHxHEIGHT in pixels");
-  app.add_option("--spp", a->observer.spp, "Samples per pixel (stratified jitter)");
+  app.add_option("--spp", a->observer.spp,
+                 "Samples per pixel (correlated multi-jittered); 16 gives edges within 0.08 px RMS");
   app.add_option("--seed", a->observer.seed, "Seed of the pixel jitter (the same for every frame)");
   add_shading_options(app, a->shading);
   add_display_options(app, a->display);
@@ -386,9 +408,7 @@ CommandAction add_fly_command(CLI::App& app) {
                "Also write each frame's per-patch fields (.vtp) and fields.pvd");
   app.add_flag("--apparent-mesh", a->apparent,
                "Also write each frame's apparent mesh and apparent.pvd");
-  app.add_option("--apparent-angle", a->apparent_angle_deg,
-                 "Apparent mesh: largest angle an edge may subtend as seen, degrees")
-      ->check(CLI::PositiveNumber);
+  add_apparent_angle_option(app, a->apparent_mesh);
   app.add_flag("--mp4", a->mp4, "Encode fly.mp4 with ffmpeg once all frames are present");
   app.add_option("--fps", a->fps, "Frame rate of the mp4")->check(CLI::PositiveNumber);
   app.add_flag("--collect", a->collect,

@@ -111,22 +111,32 @@ Eigen::Vector3d vector_option(const std::vector<double>& v, const std::string& o
 
 void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
   app.add_option("--observer", a.observer_file, "Observer JSON file (options below override it)");
-  app.add_option("--position", a.position, "Observer position x,y,z in the scene frame, m")->delimiter(',');
-  app.add_option("--beta", a.beta, "Observer velocity bx,by,bz in the scene frame, units of c")->delimiter(',');
+  app.add_option("--position", a.position, "Observer position x,y,z in the scene frame, m")
+      ->delimiter(',')
+      ->default_str("0,0,0");
+  app.add_option("--beta", a.beta, "Observer velocity bx,by,bz in the scene frame, units of c")
+      ->delimiter(',')
+      ->default_str("0,0,0");
   app.add_option("--threads", a.threads, "Worker threads (0 = all cores); results do not depend on it")
       ->check(CLI::Range(0, 1024));
   if (!camera_options) return;
-  app.add_option("--look-at", a.look_at, "Scene point x,y,z (m) at the image centre")->delimiter(',');
-  app.add_option("--forward", a.forward, "Viewing direction of the image centre, observer frame")->delimiter(',');
-  app.add_option("--up", a.up, "Up direction, observer frame")->delimiter(',');
+  app.add_option("--look-at", a.look_at, "Scene point x,y,z (m) at the image centre (default: none, --forward)")
+      ->delimiter(',');
+  app.add_option("--forward", a.forward, "Viewing direction of the image centre, observer frame")
+      ->delimiter(',')
+      ->default_str("0,0,1");
+  app.add_option("--up", a.up, "Up direction, observer frame")
+      ->delimiter(',')
+      ->default_str("0,1,0");
   a.camera_options = {app.add_option("--fov", a.fov_deg, "Vertical field of view, degrees in (0, 180)"),
                       app.add_option("--size", a.size, "Image size WIDTHxHEIGHT in pixels"),
-                      app.add_option("--spp", a.spp, "Samples per pixel (stratified jitter)"),
+                      app.add_option("--spp", a.spp, "Samples per pixel (correlated multi-jittered); 16 gives edges within 0.08 px RMS"),
                       app.add_option("--seed", a.seed, "Seed of the pixel jitter")};
 }
 
 CameraSpec observer_spec(const ObserverArgs& a) {
   CameraSpec spec;
+  spec.samples_per_pixel = default_samples_per_pixel;  // what an observer file without spp gets
   if (!a.observer_file.empty()) apply_observer_file(a.observer_file, spec);
   if (!a.position.empty()) spec.position_m = vector_option(a.position, "--position");
   if (!a.beta.empty()) spec.beta = vector_option(a.beta, "--beta");
@@ -171,7 +181,7 @@ void add_shading_options(CLI::App& app, ShadingArgs& a) {
       ->check(CLI::IsMember({"black", "uniform", "blackbody"}));
   app.add_option("--sky-value", a.sky_value,
                  "uniform: spectral radiance W m^-2 sr^-1 nm^-1; blackbody: temperature K");
-  app.add_option("--wavelengths", a.wavelengths, "Observed wavelengths (nm) for spectral output")
+  app.add_option("--wavelengths", a.wavelengths, "Observed wavelengths (nm) for spectral output (default: none)")
       ->delimiter(',');
 }
 
@@ -219,6 +229,13 @@ void add_display_options(CLI::App& app, DisplayArgs& a, bool self_exposure) {
                    "Without --exposure: rest (the same view at beta = 0, so brightening shows) "
                    "or self (this image's own key, so colours show)")
         ->check(CLI::IsMember({"rest", "self"}));
+}
+
+void add_apparent_angle_option(CLI::App& app, ApparentMeshOptions& options) {
+  app.add_option("--apparent-angle", options.max_edge_angle_deg,
+                 "Apparent mesh: a patch edge is split until each piece, as seen, bends by at "
+                 "most this angle (degrees) from the straight chord between its ends")
+      ->check(CLI::PositiveNumber);
 }
 
 /// The shortest text that reads back as the same double (nlohmann's Grisu form).

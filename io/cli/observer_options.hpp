@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "view/apparent_mesh.hpp"
 #include "view/camera.hpp"
 #include "view/renderer.hpp"
 #include "view/tonemap.hpp"
@@ -21,7 +22,7 @@ struct ObserverArgs {
   std::vector<double> position, beta, look_at, forward, up;
   double fov_deg = 40.0;
   std::string size = "640x480";
-  int spp = 1;
+  int spp = default_samples_per_pixel;
   unsigned long long seed = 0;
   int threads = 0;  ///< TBB worker threads, 0 = all cores
   /// --fov, --size, --spp, --seed as registered by add_observer_options (null if not): with an
@@ -65,6 +66,9 @@ struct DisplayArgs {
   std::string auto_exposure = "rest";
 };
 void add_display_options(CLI::App& app, DisplayArgs& args, bool self_exposure = false);
+
+/// --apparent-angle (view, fly): the apparent mesh's subdivision threshold, degrees.
+void add_apparent_angle_option(CLI::App& app, ApparentMeshOptions& options);
 
 /// The automatic exposure of spec's view seen at rest (beta = 0): the key of a copy of at most
 /// 320 pixels a side and 1 sample per pixel (the log-average barely depends on resolution).

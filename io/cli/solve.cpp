@@ -55,18 +55,47 @@ void print_report(const Solution& solution, const std::filesystem::path& output)
             << "wrote " << output.string() << '\n';
 }
 
+/// The steps of a solve in the order solve_radiosity reports them (radiosity/solver.cpp: each
+/// round's link passes, each a "form factors" then a "solve" phase, named "round k: ..." when
+/// subdividing; then "reconstruct"), with the meshing before and the writing after. Shares of
+/// time, measured on the Cornell box (10k patches: meshing 0.2 s, first-pass links at a 16x
+/// coarser threshold 0.15 s, last-pass links 1.2 s, iterations 0.1-0.2 s each): a round with
+/// subdivision costs about 1.5x the one before, as the elements grow.
+std::vector<ProgressStep> solve_plan(const SolverOptions& o) {
+  std::vector<ProgressStep> plan{{"meshing", 0.15}};
+  double round_weight = 1.0;
+  for (int round = 0; round <= o.refine_rounds; ++round, round_weight *= 1.5) {
+    const std::string prefix =
+        o.refine_rounds > 0 ? "round " + std::to_string(round + 1) + ": " : "";
+    const int passes = round == 0 ? o.refine_passes : 1;
+    for (int pass = 0; pass < passes; ++pass) {
+      const double share = pass + 1 < passes ? 0.15 : 1.0;  // coarse passes before the last
+      plan.push_back({prefix + "form factors", 0.75 * share * round_weight});
+      plan.push_back({prefix + "solve", 0.15 * share * round_weight});
+    }
+  }
+  plan.push_back({"reconstruct", 0.02});
+  plan.push_back({"writing", 0.05});
+  return plan;
+}
+
 int run_solve(const SolveArgs& args) {
   std::filesystem::path inputs[] = {args.scene};
   check_output_path(args.output, inputs);
   check_output_writable(args.output);  // now, not after hours of solving
   Diagnostics diagnostics;
-  Scene scene = load_scene(args.scene, diagnostics);
-  if (!args.quiet) diagnostics.print(std::cerr);
+  ProgressBar progress(args.quiet, solve_plan(args.solver));
+  progress.update("meshing", 0.0);
+  Scene scene = load_scene(args.scene, diagnostics,
+                           [&progress](double f) { progress.update("meshing", f); });
+  if (!args.quiet && !diagnostics.all().empty()) {
+    progress.pause();
+    diagnostics.print(std::cerr);
+  }
   check_memory("solving " + args.scene.string(),
                solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
                             args.solver.refine_epsilon));
 
-  ProgressBar progress(args.quiet);
   SolverOptions options = args.solver;
   // Subdivision rounds are checked as they come, with the elements they will have: a bound
   // made up front (4x a round) would refuse solves that fit, as most rounds grow far less.
@@ -83,11 +112,12 @@ int run_solve(const SolveArgs& args) {
     progress.update(phase, fraction);
   };
   Solution solution = solve_radiosity(std::move(scene), options);
-  progress.done();
+  progress.update("writing", 0.0);
   const SolverReport measured = solution.report;
   solution.report = stored_report(measured, args.record_run);
   write_solution(args.output, solution);
   solution.report = measured;
+  progress.done();
   if (!args.quiet) print_report(solution, args.output);
   return exit_ok;
 }

@@ -23,6 +23,7 @@ struct ViewArgs {
   DisplayArgs display;
   bool quiet = false;
   std::filesystem::path fields, apparent_mesh;  // optional .vtp outputs (io/formats/fields/fields_file.hpp)
+  ApparentMeshOptions apparent;
 };
 
 /// The PNG exposure: explicit, from the image itself, or from the same view at rest.
@@ -44,13 +45,19 @@ int run_view(const ViewArgs& args) {
     if (!out.empty()) check_output_path(out, inputs);
   CameraSpec spec = observer_spec(args.observer);
   ShadingOptions shading = shading_options(args.shading);
+  // Shares of time at the defaults (640x480, 16 spp, a 10k-patch solution): reading 0.1 s,
+  // rendering 1 s, the rest exposure and the files 0.1 s, the apparent mesh about 0.5 s.
+  std::vector<ProgressStep> plan{{"reading", 0.1}, {"render", 1.0}, {"writing", 0.1}};
+  if (!args.fields.empty()) plan.push_back({"fields", 0.05});
+  if (!args.apparent_mesh.empty()) plan.push_back({"apparent mesh", 0.5});
+  ProgressBar progress(args.quiet, plan);
+  progress.update("reading", 0.0);
   Solution solution = read_solution(args.solution);
   SceneView view(solution);
   Camera camera(spec);
 
-  ProgressBar progress(args.quiet);
   RenderedImage image = render(view, camera, shading, [&](double f) { progress.update("render", f); });
-  progress.done();
+  progress.update("writing", 0.0);
 
   ToneSettings tone;
   tone.quantity = *parse_quantity(args.display.quantity);
@@ -61,12 +68,27 @@ int run_view(const ViewArgs& args) {
   for (const auto& out : args.outputs) need_exposure |= out.extension() != ".exr";
   need_exposure |= !args.apparent_mesh.empty();
   if (need_exposure) tone.exposure = exposure_for(args, view, spec, shading, image, tone.quantity);
+  std::vector<std::filesystem::path> written;
   for (const auto& out : args.outputs) {
     write_image(out, image, tone, metadata);
-    if (!args.quiet) std::cout << "wrote " << out.string() << '\n';
+    written.push_back(out);
   }
-  write_observer_files(view, camera, shading, tone, args.fields, args.apparent_mesh,
-                       FieldMetadata(metadata.begin(), metadata.end()));
+  // One file at a time, so the bar names what is being made.
+  const FieldMetadata field_metadata(metadata.begin(), metadata.end());
+  if (!args.fields.empty()) {
+    progress.update("fields", 0.0);
+    write_observer_files(view, camera, shading, tone, args.fields, {}, field_metadata);
+    written.push_back(args.fields);
+  }
+  if (!args.apparent_mesh.empty()) {
+    progress.update("apparent mesh", 0.0);
+    write_observer_files(view, camera, shading, tone, {}, args.apparent_mesh, field_metadata,
+                         args.apparent);
+    written.push_back(args.apparent_mesh);
+  }
+  progress.done();
+  if (!args.quiet)
+    for (const auto& file : written) std::cout << "wrote " << file.string() << '\n';
   return exit_ok;
 }
 
@@ -85,6 +107,7 @@ CommandAction add_view_command(CLI::App& app) {
   app.add_option("--fields", args->fields, "Also write per-patch observer fields (.vtp, ParaView)");
   app.add_option("--apparent-mesh", args->apparent_mesh,
                  "Also write the mesh as this observer sees it (.vtp, observer frame, camera axes)");
+  add_apparent_angle_option(app, args->apparent);
   return [args] { return run_view(*args); };
 }
 

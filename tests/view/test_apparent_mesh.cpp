@@ -1,6 +1,7 @@
 // The apparent mesh (view/apparent_mesh.hpp): vertex placement, subdivision, colours.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -11,6 +12,7 @@
 #include "tests/radiosity/solver_scenes.hpp"
 #include "view/aberration.hpp"
 #include "view/apparent_mesh.hpp"
+#include "view/observer_fields.hpp"
 
 namespace relrad {
 namespace {
@@ -85,7 +87,7 @@ TEST(ApparentMesh, StraightEdgesCurveOnlyWhenMoving) {
     const Camera camera(observer(Eigen::Vector3d(0.0, 0.0, speed)));
     const Shader shader(view, speed, {});
     ApparentMeshOptions options;
-    options.max_edge_angle_deg = 0.25;
+    options.max_edge_angle_deg = 0.01;  // the longest edges bend by 0.06 degrees at 0.9c
     options.max_level = 3;
     const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera, options);
     // Every vertex on the first edge a-b of each patch against the chord between the apparent
@@ -142,16 +144,17 @@ struct SphereView {
 };
 
 TEST(ApparentMesh, SharedSubVerticesMakeAWatertightMesh) {
-  // Every patch wants level >= 5 (0.5 m edges on a 1 m sphere subtend ~28 degrees) and is
-  // capped at 2, so all share one level: then every edge must have exactly two triangles.
+  // 0.5 m edges on a 1 m sphere seen from its centre at 0.5c bend by degrees: at a bend of
+  // 1e-4 degrees every edge that bends at all wants the cap, level 2, and shares its points
+  // with the patches beside it, so every edge must have exactly two triangles.
   const SphereView s;
   ApparentMeshOptions options;
-  options.max_edge_angle_deg = 0.5;
+  options.max_edge_angle_deg = 1e-4;
   options.max_level = 2;
   const ApparentMesh mesh =
       build_apparent_mesh(s.view, s.shader, s.camera.frame(), nullptr, options);
-  EXPECT_EQ(mesh.triangles.size(), 16u * s.view.mesh().face_count());
-  for (int level : mesh.triangle_level) ASSERT_EQ(level, 2);
+  EXPECT_GT(mesh.triangles.size(), 8u * s.view.mesh().face_count());
+  for (int level : mesh.triangle_level) ASSERT_LE(level, 2);
   std::map<std::pair<int, int>, int> edges;
   for (const auto& t : mesh.triangles)
     for (int e = 0; e < 3; ++e)
@@ -173,12 +176,12 @@ std::map<std::pair<int, int>, int> edge_uses(const ApparentMesh& mesh) {
 }
 
 TEST(ApparentMesh, MixedLevelsStayWatertight) {
-  // At 4 degrees, forward patches (seen smaller at 0.5c) get lower levels than backward ones,
-  // so neighbours differ: without conforming fans the finer side's edge points are
-  // T-junctions, edges used once, and cracks once the edges curve.
+  // At a 0.2 degree bend, patches whose edges bend little (forward, seen smaller at 0.5c) get
+  // lower levels than others, so neighbours differ: without conforming fans the finer side's
+  // edge points are T-junctions, edges used once, and cracks once the edges curve.
   const SphereView s;
   ApparentMeshOptions options;
-  options.max_edge_angle_deg = 4.0;
+  options.max_edge_angle_deg = 0.2;
   const ApparentMesh mesh =
       build_apparent_mesh(s.view, s.shader, s.camera.frame(), nullptr, options);
   const std::set<int> levels(mesh.triangle_level.begin(), mesh.triangle_level.end());
@@ -200,25 +203,83 @@ TEST(ApparentMesh, MixedLevelsStayWatertight) {
   }
 }
 
-TEST(ApparentMesh, SubdivisionMeetsTheAngle) {
-  const SphereView s;
-  ApparentMeshOptions options;
-  options.max_edge_angle_deg = 4.0;
-  const ApparentMesh mesh =
-      build_apparent_mesh(s.view, s.shader, s.camera.frame(), nullptr, options);
-  double widest = 0.0;
-  for (const auto& t : mesh.triangles)
+/// Largest bend (radians), sampled at 15 points of each, of the mesh's edges that lie on an
+/// edge of their patch: the apparent lines of the scene's edges.
+double largest_patch_edge_bend(const ApparentMesh& mesh, const PatchMesh& patches,
+                               const ObserverFrame& frame) {
+  double largest = 0.0;
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto corner = patches.triangle(mesh.triangle_patch[i]);
     for (int e = 0; e < 3; ++e) {
-      const Eigen::Vector3d a = mesh.positions[t[e]].normalized();
-      const Eigen::Vector3d b = mesh.positions[t[(e + 1) % 3]].normalized();
-      widest = std::max(widest, std::atan2(a.cross(b).norm(), a.dot(b)));
+      const Eigen::Vector3d p = mesh.scene_position_m[mesh.triangles[i][e]];
+      const Eigen::Vector3d q = mesh.scene_position_m[mesh.triangles[i][(e + 1) % 3]];
+      bool on_edge = false;
+      for (int z = 0; z < 3; ++z) {
+        const Eigen::Vector3d a = patches.point(corner[z]), b = patches.point(corner[(z + 1) % 3]);
+        const Eigen::Vector3d u = (b - a).normalized();
+        // 1e-12 m: sub-vertices are exact barycentric mixes, up to rounding.
+        const auto off = [&](const Eigen::Vector3d& x) { return ((x - a) - (x - a).dot(u) * u).norm(); };
+        on_edge = on_edge || (off(p) < 1e-12 && off(q) < 1e-12);
+      }
+      if (!on_edge) continue;
+      const Eigen::Vector3d ap = apparent_position(frame, p), aq = apparent_position(frame, q);
+      const Eigen::Vector3d n = ap.cross(aq).normalized();
+      for (int k = 1; k < 16; ++k) {
+        const Eigen::Vector3d m = apparent_position(frame, p + (q - p) * (k / 16.0)).normalized();
+        largest = std::max(largest, std::asin(std::abs(n.dot(m))));
+      }
     }
-  const std::set<int> levels(mesh.triangle_level.begin(), mesh.triangle_level.end());
-  EXPECT_GT(levels.size(), 1u) << "forward patches look smaller than backward ones at 0.5c";
-  // The level comes from the whole edge's angle split evenly; the aberration stretches one
-  // ~28 degree edge unevenly by less than 2x at 0.5c, so 2x the limit bounds every piece.
-  EXPECT_LT(widest, 2.0 * options.max_edge_angle_deg * std::numbers::pi / 180.0);
-  EXPECT_GT(widest, 0.5 * options.max_edge_angle_deg * std::numbers::pi / 180.0);
+  }
+  return largest;
+}
+
+TEST(ApparentMesh, PatchEdgesBendByAtMostTheAngle) {
+  const SceneView view(box_solution());
+  const Camera camera(observer(Eigen::Vector3d(0.0, 0.0, 0.9)));
+  const Shader shader(view, 0.9, {});
+  // At 0.9c the box's 0.25 m patch edges bend by up to 0.063 degrees as seen.
+  for (double limit_deg : {0.01, 0.002}) {
+    ApparentMeshOptions options;
+    options.max_edge_angle_deg = limit_deg;
+    const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera, options);
+    const double limit = limit_deg * std::numbers::pi / 180.0;
+    // At the patch edges' full length the apparent lines bend by more: the test has work to do.
+    double unsplit = 0.0;
+    for (int f = 0; f < view.mesh().face_count(); ++f) {
+      const auto t = view.mesh().triangle(f);
+      unsplit = std::max(unsplit, apparent_bend(camera.frame(), view.mesh().point(t[0]),
+                                                view.mesh().point(t[1])));
+    }
+    ASSERT_GT(unsplit, 4.0 * limit);
+    // The builder checks each piece at 1/4, 1/2 and 3/4 of it; 15 points find the bend between
+    // those. A piece's bend is near a parabola in its length, peaking near the middle, so the
+    // peak between samples exceeds the sampled largest by well under 10%.
+    const double bend = largest_patch_edge_bend(mesh, view.mesh(), camera.frame());
+    EXPECT_LT(bend, 1.1 * limit) << limit_deg << " deg";
+    EXPECT_GT(bend, 0.1 * limit) << limit_deg << " deg: split far more than needed";
+  }
+}
+
+TEST(ApparentMesh, OnlyPatchesWhoseEdgesBendAreSplit) {
+  const SceneView view(box_solution());
+  const int patches = view.mesh().face_count();
+  // At rest straight edges are seen straight: the mesh is the patch mesh, nothing split.
+  {
+    const Camera camera(observer(Eigen::Vector3d::Zero()));
+    const Shader shader(view, 0.0, {});
+    const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera);
+    EXPECT_EQ(static_cast<int>(mesh.triangles.size()), patches);
+  }
+  // Moving, the split follows the bend: some patches stay whole, some are split.
+  const Camera camera(observer(Eigen::Vector3d(0.0, 0.0, 0.9)));
+  const Shader shader(view, 0.9, {});
+  const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera);
+  std::map<int, int> triangles_of_patch;
+  for (int p : mesh.triangle_patch) ++triangles_of_patch[p];
+  int whole = 0, split = 0;
+  for (const auto& [patch, count] : triangles_of_patch) (count == 1 ? whole : split)++;
+  EXPECT_GT(whole, 0);
+  EXPECT_GT(split, 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The renderer against the physics: rest-frame render, Planck spectra of a moving observer,
 // apparent size of a sphere, the Chang et al. factor, determinism and the range check.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -331,6 +332,84 @@ TEST(Renderer, BetaBeyondTheGridThrowsUnlessTruncating) {
   EXPECT_NO_THROW(render(view, slow, options));
   options.truncate = true;
   EXPECT_NO_THROW(render(view, fast, options));
+}
+
+/// Area of the convex polygon (film pixels) inside the pixel [x, x+1] x [y, y+1]
+/// (Sutherland-Hodgman clipping, then the shoelace formula): the exact pixel coverage.
+double pixel_coverage(std::vector<Eigen::Vector2d> polygon, int x, int y) {
+  const auto clip = [&](int axis, double bound, bool keep_below) {
+    std::vector<Eigen::Vector2d> out;
+    const auto inside = [&](const Eigen::Vector2d& p) { return keep_below ? p[axis] <= bound : p[axis] >= bound; };
+    for (size_t i = 0; i < polygon.size(); ++i) {
+      const Eigen::Vector2d& a = polygon[i];
+      const Eigen::Vector2d& b = polygon[(i + 1) % polygon.size()];
+      if (inside(a)) out.push_back(a);
+      if (inside(a) != inside(b)) out.push_back(a + (b - a) * ((bound - a[axis]) / (b[axis] - a[axis])));
+    }
+    polygon = out;
+  };
+  clip(0, x, false), clip(0, x + 1.0, true), clip(1, y, false), clip(1, y + 1.0, true);
+  double twice_area = 0.0;
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[(i + 1) % polygon.size()];
+    twice_area += a.x() * b.y() - a.y() * b.x();
+  }
+  return std::abs(0.5 * twice_area);
+}
+
+/// RMS, over the pixels a silhouette edge crosses, of the rendered coverage (luminance over the
+/// inside luminance) minus the exact one, for a uniform emitting square tilted 20 degrees in the
+/// image and seen at rest: how ragged its edges are at spp samples per pixel.
+double silhouette_rms_error(int spp) {
+  Material glow;
+  glow.name = "glow";
+  glow.emission = Spectrum::uniform(1.0);
+  // Camera at the origin looking along +z (right = -x); the square at z = 2 faces it
+  // (u x v = -z), 1 m a side, turned by 20 degrees about the view axis.
+  const double a = 20.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector3d u(-std::sin(a), std::cos(a), 0.0), v(std::cos(a), std::sin(a), 0.0);
+  const Eigen::Vector3d corner = Eigen::Vector3d(0, 0, 2) - 0.5 * u - 0.5 * v;
+  std::vector<Surface> surfaces;
+  surfaces.push_back(test::surface(make_rectangle(corner, u, v), 0, 0.0));
+  const Solution solution = hand_solution(test::make_scene(std::move(surfaces), {glow}),
+                                          WavelengthGrid::for_max_beta(0.5, 8), false);
+  const SceneView view(solution);
+  CameraSpec spec;
+  spec.width = 64;
+  spec.height = 48;
+  spec.samples_per_pixel = spp;
+  spec.seed = 7;
+  const Camera camera(spec);
+  const RenderedImage image = render(view, camera, ShadingOptions{});
+  std::vector<Eigen::Vector2d> film;
+  for (const Eigen::Vector3d& p :
+       std::array<Eigen::Vector3d, 4>{corner, corner + u, corner + u + v, corner + v})
+    film.push_back(*camera.project(p.normalized()));
+  const auto luminance = [&](int x, int y) { return image.xyz[3 * (size_t(y) * spec.width + x) + 1]; };
+  const double inside = luminance(spec.width / 2, spec.height / 2);
+  double sum = 0.0;
+  int edge_pixels = 0;
+  for (int y = 0; y < spec.height; ++y)
+    for (int x = 0; x < spec.width; ++x) {
+      const double exact = pixel_coverage(film, x, y);
+      if (exact < 1e-9 || exact > 1.0 - 1e-9) continue;
+      sum += std::pow(luminance(x, y) / inside - exact, 2);
+      ++edge_pixels;
+    }
+  EXPECT_GT(edge_pixels, 100);  // four edges of about 33 px
+  return std::sqrt(sum / edge_pixels);
+}
+
+TEST(Renderer, DefaultSamplesPerPixelGiveCleanSilhouettes) {
+  // The bound of view/camera.hpp: a straight edge crosses at most 2 sqrt(n) - 1 of the n
+  // strata, each a coverage error of variance <= 1/4: RMS <= sqrt(2 sqrt(n) - 1) / (2 n).
+  const int n = default_samples_per_pixel;
+  const double bound = std::sqrt(2.0 * std::sqrt(n) - 1.0) / (2.0 * n);
+  const double at_default = silhouette_rms_error(n), at_one = silhouette_rms_error(1);
+  EXPECT_LT(at_default, bound) << "default " << n << " spp";
+  // One sample per pixel is the ragged edge the default replaces: each edge pixel is 0 or 1.
+  EXPECT_GT(at_one, 3 * bound);
 }
 
 }  // namespace

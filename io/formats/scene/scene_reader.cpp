@@ -36,13 +36,16 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   std::vector<Surface> surfaces = make_surfaces(meshing);
   if (m_checker.diagnostics().has_errors()) return;
   try {
-    scene.mesh = build_patch_mesh(std::move(surfaces), scene.meshing, meshing.options);
+    MeshingOptions options = meshing.options;
+    options.progress = m_meshing_progress;
+    scene.mesh = build_patch_mesh(std::move(surfaces), scene.meshing, options);
   } catch (const std::exception& e) {
     m_checker.error("/shapes", std::string("meshing failed: ") + e.what());
     return;
   }
   for (const std::string& w : scene.meshing.warnings) m_checker.warning("", "meshing: " + w);
   if (scene.mesh.face_count() == 0) m_checker.error("/shapes", "meshing produced no patches");
+  else check_light_paths(scene);
 }
 
 void SceneReader::read_version(const JsonNode& root) {
@@ -257,12 +260,14 @@ namespace {
 
 Scene load_text(std::string_view text, const std::string& display_name,
                 const std::filesystem::path& base_dir, Diagnostics& diagnostics,
-                const SceneLimits& limits, std::optional<MeshingOptions> meshing_override) {
+                const SceneLimits& limits, std::optional<MeshingOptions> meshing_override,
+                const std::function<void(double)>& meshing_progress = {}) {
   Scene scene;
   scene.source_file = display_name;
   scene.source_hash = fnv1a_hex(text);
   if (const auto root = parse_json_text(text, display_name, diagnostics)) {
     detail::SceneReader reader(display_name, base_dir, diagnostics, limits, meshing_override);
+    reader.set_meshing_progress(meshing_progress);
     reader.read(*root, scene);
   }
   if (diagnostics.has_errors()) throw InputError(diagnostics);
@@ -273,7 +278,8 @@ Scene load_text(std::string_view text, const std::string& display_name,
 }
 
 Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
-                std::optional<MeshingOptions> meshing_override) {
+                std::optional<MeshingOptions> meshing_override,
+                const std::function<void(double)>& meshing_progress = {}) {
   const std::string name = file.string();
   std::ifstream in(file, std::ios::binary);
   if (!in || std::filesystem::is_directory(file)) {
@@ -281,7 +287,8 @@ Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
     throw InputError(diagnostics);
   }
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return load_text(text, name, file.parent_path(), diagnostics, {}, meshing_override);
+  return load_text(text, name, file.parent_path(), diagnostics, {}, meshing_override,
+                   meshing_progress);
 }
 
 }  // namespace
@@ -299,6 +306,11 @@ Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
                  const MeshingOptions& meshing) {
   return load_file(file, diagnostics, meshing);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const std::function<void(double)>& meshing_progress) {
+  return load_file(file, diagnostics, std::nullopt, meshing_progress);
 }
 
 }  // namespace relrad

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -43,6 +44,11 @@ Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics);
 /// with their own "patch_size" keep it.
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
                  const MeshingOptions& meshing);
+
+/// load_scene reporting the meshing's progress (fraction in [0, 1], from any thread; see
+/// MeshingOptions::progress): for the commands' progress bar.
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const std::function<void(double)>& meshing_progress);
 
 /// The same for scene text already in memory; display_name names it in messages and base_dir
 /// resolves the files it names.

@@ -44,6 +44,10 @@ class SceneReader {
         m_base_dir(base_dir), m_limits(limits), m_meshing_override(meshing_override) {}
 
   void read(const nlohmann::json& root, Scene& scene);
+  /// Receives the meshing's progress (MeshingOptions::progress), if set.
+  void set_meshing_progress(std::function<void(double)> progress) {
+    m_meshing_progress = std::move(progress);
+  }
 
  private:
   void read_version(const JsonNode& root);
@@ -61,12 +65,16 @@ class SceneReader {
   std::vector<Surface> make_surfaces(const MeshingChoice& meshing);
   void check_patch_estimate(const MeshingChoice& meshing);
   void check_emitters(const Scene& scene);
+  /// After meshing: warns of surfaces facing away from all others and of emitters whose light
+  /// mostly escapes (scene_light_check.cpp).
+  void check_light_paths(const Scene& scene);
 
   JsonChecker m_checker;
   SpectrumReader m_spectra;
   std::filesystem::path m_base_dir;
   SceneLimits m_limits;
   std::optional<MeshingOptions> m_meshing_override;  // replaces the file's "meshing" if set
+  std::function<void(double)> m_meshing_progress;
   std::map<std::string, int> m_material_index;
   std::vector<bool> m_material_used;
   std::vector<std::string> m_material_pointer;

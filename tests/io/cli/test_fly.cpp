@@ -178,8 +178,9 @@ TEST_F(FlyCli, ShardsGiveBitwiseTheFilesOfOneRun) {
   const std::string common = " --size 16x12 --fields --exr -q -o ";
   const fs::path one = dir / "one", shards = dir / "shards";
   ASSERT_EQ(relrad("fly " + solution() + " " + path() + common + one.string()).exit_code, 0);
-  // Shards in any order, one of them run twice (the rerun skips its complete frames).
-  for (const char* range : {"20:", "0:7", "7:20", "0:7"}) {
+  // Shards in any order, one of them run twice (the rerun skips its complete frames), and one
+  // past the end of the path (a farm's array larger than the path), which renders nothing.
+  for (const char* range : {"20:", "0:7", "40:50", "7:20", "0:7"}) {
     const CliRun r = relrad("fly " + solution() + " " + path() + common + shards.string() +
                             " --frames " + range);
     ASSERT_EQ(r.exit_code, 0) << r.output;

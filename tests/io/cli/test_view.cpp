@@ -195,6 +195,54 @@ TEST_F(ViewCli, BadObserverIsAUsageError) {
   EXPECT_EQ(probe.exit_code, 2) << probe.output;
 }
 
+TEST_F(ViewCli, WroteLinesNameEveryFileWritten) {
+  const std::string png = (dir / "w.png").string(), exr = (dir / "w.exr").string(),
+                    fields = (dir / "w_fields.vtp").string(), mesh = (dir / "w_apparent.vtp").string();
+  const CliRun r = relrad("view " + solution() + " --size 16x12 --beta 0,0,0.5 -o " + png + " -o " +
+                          exr + " --fields " + fields + " --apparent-mesh " + mesh);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const std::string& file : {png, exr, fields, mesh}) {
+    EXPECT_NE(r.output.find("wrote " + file + "\n"), std::string::npos) << file << "\n" << r.output;
+    EXPECT_TRUE(std::filesystem::exists(file)) << file;
+  }
+}
+
+TEST_F(ViewCli, MistypedCommandsAndOptionsGetTheNearestName) {
+  const CliRun command = relrad("sovle x.json -o x.vtp");
+  EXPECT_EQ(command.exit_code, 2);
+  EXPECT_NE(command.output.find("unknown command \"sovle\"; did you mean \"solve\"?"),
+            std::string::npos) << command.output;
+  const CliRun option = relrad("view " + solution() + " --betta 0,0,0.5 -o x.png");
+  EXPECT_EQ(option.exit_code, 2);
+  EXPECT_NE(option.output.find("unknown option \"--betta\" for \"relrad view\"; did you mean \"--beta\"?"),
+            std::string::npos) << option.output;
+  // Far from every name: the commands are listed instead.
+  const CliRun far = relrad("xyzzy");
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_NE(far.output.find("the commands are check, solve, view, probe, fly"), std::string::npos)
+      << far.output;
+}
+
+TEST_F(ViewCli, HelpShowsEveryDefault) {
+  const CliRun view = relrad("view --help");
+  ASSERT_EQ(view.exit_code, 0);
+  for (const char* shown : {"(default: 16)", "(default: 640x480)", "(default: 40)",
+                            "(default: 0,0,0)", "(default: full)", "(default: 0.02)"})
+    EXPECT_NE(view.output.find(shown), std::string::npos) << shown << "\n" << view.output;
+  const CliRun solve = relrad("solve --help");
+  for (const char* option : {"--tolerance", "--max-iterations", "--link-threshold", "--seed"}) {
+    const auto at = solve.output.find(option);
+    ASSERT_NE(at, std::string::npos) << option;
+    const auto next = solve.output.find("\n  -", at);  // the next option's line
+    EXPECT_NE(solve.output.substr(at, next - at).find("(default: "), std::string::npos)
+        << option << "\n" << solve.output;
+  }
+  const CliRun fly = relrad("fly --help");
+  EXPECT_NE(fly.output.find("A:B"), std::string::npos) << fly.output;
+  EXPECT_NE(fly.output.find("--fps FLOAT:POSITIVE        Frame rate of the mp4 (default: 30)"),
+            std::string::npos) << fly.output;
+}
+
 TEST_F(ViewCli, MissingSolutionIsAnInputError) {
   const std::string missing = file("no_such_solution.vtp");
   const CliRun view = relrad("view " + missing + " -q -o " + file("m.exr"));
