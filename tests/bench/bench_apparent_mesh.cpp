@@ -2,8 +2,8 @@
 // edges, adaptive (view/apparent_mesh.hpp) against the uniform rule relrad used before (every
 // patch split 2^L per edge, L = ceil(log2(widest edge angle as seen / 0.5 deg)), at most 6;
 // counted here, not built), at the uniform rule's own largest bend and at the default.
-// Usage: bench_apparent_mesh SOLUTION.vtp [beta=0.9]
-// Observer: the Cornell box's official camera (0.278, 0.273, -0.8) m, flying along +z.
+// Usage: bench_apparent_mesh SOLUTION.vtp [beta=0.9] [x,y,z=0.278,0.273,-0.8]
+// Observer: at x,y,z (m; default the Cornell box's official camera), flying along +z.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -98,7 +98,7 @@ void adaptive(const SceneView& view, const Shader& shader, const Camera& camera,
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_apparent_mesh SOLUTION.vtp [beta=0.9]\n");
+    std::fprintf(stderr, "usage: bench_apparent_mesh SOLUTION.vtp [beta=0.9] [x,y,z]\n");
     return 2;
   }
   const double beta = argc > 2 ? std::atof(argv[2]) : 0.9;
@@ -106,12 +106,19 @@ int main(int argc, char** argv) {
   const SceneView view(solution);
   CameraSpec spec;
   spec.position_m = Eigen::Vector3d(0.278, 0.273, -0.8);
+  if (argc > 3 && std::sscanf(argv[3], "%lf,%lf,%lf", &spec.position_m.x(), &spec.position_m.y(),
+                              &spec.position_m.z()) != 3) {
+    std::fprintf(stderr, "position must be x,y,z\n");
+    return 2;
+  }
   spec.forward = Eigen::Vector3d::UnitZ();
   spec.vertical_fov_deg = 39.3;
   spec.beta = Eigen::Vector3d(0, 0, beta);
   const Camera camera(spec);
   const Shader shader(view, beta, {});
-  std::printf("%s: %d patches, observer at %.2fc\n", argv[1], view.mesh().face_count(), beta);
+  std::printf("%s: %d patches, observer at (%g, %g, %g) m, %.2fc along +z\n", argv[1],
+              view.mesh().face_count(), spec.position_m.x(), spec.position_m.y(),
+              spec.position_m.z(), beta);
   long long uniform_triangles = 0;
   double uniform_bend = 0.0;
   uniform_rule(view.mesh(), camera.frame(), uniform_triangles, uniform_bend);
