@@ -224,7 +224,8 @@ struct Sequence {
 };
 
 /// frames.json and the .pvd collections from every sidecar present: a pure function of them.
-int collect(const FlyArgs& a, const FlyPath& path) {
+/// Returns the frames present; written receives the names of the files written.
+int collect(const FlyArgs& a, const FlyPath& path, std::vector<std::string>& written) {
   const int count = path.schedule.count;
   nlohmann::json frames = nlohmann::json::array();
   std::vector<CollectionEntry> fields, apparent;
@@ -257,8 +258,15 @@ int collect(const FlyArgs& a, const FlyPath& path) {
     if (!out.flush())
       throw OutputError("cannot write '" + (a.out_dir / "frames.json").string() + "'");
   });
-  if (!fields.empty()) write_pvd(a.out_dir / "fields.pvd", fields);
-  if (!apparent.empty()) write_pvd(a.out_dir / "apparent.pvd", apparent);
+  written.push_back("frames.json");
+  if (!fields.empty()) {
+    write_pvd(a.out_dir / "fields.pvd", fields);
+    written.push_back("fields.pvd");
+  }
+  if (!apparent.empty()) {
+    write_pvd(a.out_dir / "apparent.pvd", apparent);
+    written.push_back("apparent.pvd");
+  }
   return static_cast<int>(frames.size());
 }
 
@@ -301,9 +309,10 @@ bool encode_mp4(const FlyArgs& a) {
   return ok;
 }
 
-/// The "wrote" lines: each kind of frame file once, with the frames written (k's list is
-/// rendered frames, in order), then frames.json and the collections.
-void print_written(const FlyArgs& a, const std::vector<int>& rendered) {
+/// The "wrote" lines: each kind of frame file once, with the frames written (rendered, in
+/// order), then the collected files.
+void print_written(const FlyArgs& a, const std::vector<int>& rendered,
+                   const std::vector<std::string>& collected) {
   if (!rendered.empty()) {
     const FrameFiles first = frame_files(a, rendered.front()), last = frame_files(a, rendered.back());
     std::vector<std::string> names = first.outputs, final_names = last.outputs;
@@ -314,10 +323,8 @@ void print_written(const FlyArgs& a, const std::vector<int>& rendered) {
                 << (rendered.size() > 1 ? " ... " + final_names[i] : std::string()) << " ("
                 << rendered.size() << (rendered.size() == 1 ? " file)\n" : " files)\n");
   }
-  std::cout << "wrote " << (a.out_dir / "frames.json").string() << '\n';
-  for (const auto& [wanted, name] : {std::pair{a.fields, "fields.pvd"}, {a.apparent, "apparent.pvd"}})
-    if (wanted && fs::exists(a.out_dir / name))
-      std::cout << "wrote " << (a.out_dir / name).string() << '\n';
+  for (const std::string& name : collected)
+    std::cout << "wrote " << (a.out_dir / name).string() << '\n';
 }
 
 int run_fly(const FlyArgs& a) {
@@ -365,7 +372,8 @@ int run_fly(const FlyArgs& a) {
     });
     progress.done();
   }
-  const int present = collect(a, path);
+  std::vector<std::string> collected;
+  const int present = collect(a, path, collected);
   if (!a.quiet && a.collect)
     std::cout << "collected " << present << " of " << path.schedule.count << " frames in "
               << a.out_dir.string() << '\n';
@@ -373,7 +381,7 @@ int run_fly(const FlyArgs& a) {
     std::cout << "rendered " << todo.size() << " frames (" << (last - first - todo.size())
               << " already complete); " << present << " of " << path.schedule.count
               << " frames in " << a.out_dir.string() << '\n';
-  if (!a.quiet) print_written(a, todo);
+  if (!a.quiet) print_written(a, todo, collected);
   if (a.mp4) {
     if (present < path.schedule.count)
       std::cerr << "Warning: not all frames are present yet; no mp4 written\n";

@@ -174,6 +174,24 @@ TEST_F(FlyCli, FramesJsonFollowsTheUniformPath) {
   EXPECT_GT(pvd["steps"][0]["cells"].get<int>(), 0);
 }
 
+TEST_F(FlyCli, WroteLinesNameEveryKindOfFileWritten) {
+  const fs::path out = dir / "wrote";
+  const CliRun r = relrad("fly " + solution() + " " + path() + " --size 16x12 --fields " +
+                          "--apparent-mesh --frames 3:6 -o " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* kind : {"frame_000003.png ... frame_000005.png (3 files)",
+                           "fields_000003.vtp ... fields_000005.vtp (3 files)",
+                           "apparent_000003.vtp ... apparent_000005.vtp (3 files)",
+                           "frame_000003.json ... frame_000005.json (3 files)"})
+    EXPECT_NE(r.output.find("wrote " + (out / kind).string() + "\n"), std::string::npos)
+        << kind << "\n" << r.output;
+  for (const char* file : {"frames.json", "fields.pvd", "apparent.pvd"}) {
+    EXPECT_NE(r.output.find("wrote " + (out / file).string() + "\n"), std::string::npos)
+        << file << "\n" << r.output;
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+}
+
 TEST_F(FlyCli, ShardsGiveBitwiseTheFilesOfOneRun) {
   const std::string common = " --size 16x12 --fields --exr -q -o ";
   const fs::path one = dir / "one", shards = dir / "shards";
