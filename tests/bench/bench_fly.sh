@@ -27,7 +27,7 @@ JSON
 rm -rf "$work/frames"
 start=$(date +%s.%N)
 "$relrad" fly "$work/cornell_box.vtp" "$work/path.json" -o "$work/frames" --size 960x540 \
-  --fov 40 --threads 2 -q
+  --fov 40 --threads 2 --spp 1 -q  # 1 sample per pixel, as the README figure (the default, 16, costs about 16x)
 end=$(date +%s.%N)
 frames=$(ls "$work/frames"/frame_*.png | wc -l)
 bytes=$(du -sk "$work/frames" | cut -f1)
