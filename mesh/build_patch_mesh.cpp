@@ -1,5 +1,6 @@
 // build_patch_mesh: clean, remesh (CGAL, see remesh.cpp), split creases, combine, report.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 
@@ -15,6 +16,33 @@
 namespace relrad {
 
 namespace {
+
+/// Meshing work counted in expected faces (area / edge^2 per surface remeshed), reported to
+/// MeshingOptions::progress as a fraction of the planned total. Thread-safe.
+class MeshingProgress {
+ public:
+  explicit MeshingProgress(const std::function<void(double)>& report) : m_report(report) {}
+  void plan(double faces) { m_total += faces; }
+  void add(double faces) {
+    if (!m_report) return;
+    const double done = m_done.fetch_add(faces) + faces;
+    m_report(m_total > 0 ? std::min(done / m_total, 1.0) : 1.0);
+  }
+  void finish() {
+    if (m_report) m_report(1.0);
+  }
+
+ private:
+  const std::function<void(double)>& m_report;
+  double m_total = 0.0;
+  std::atomic<double> m_done{0.0};
+};
+
+/// Expected faces of a surface remeshed at edge (m): its area over an edge's square; a surface
+/// kept as it is costs its triangles.
+double meshing_work(const TriMesh& clean, double edge) {
+  return edge > 0 ? mesh_area(clean) / (edge * edge) : static_cast<double>(clean.n_faces());
+}
 
 /// Grids above this many faces (2^26, about 10 GB of patch mesh and links) are left to CGAL,
 /// whose meshing the memory guard watches.
@@ -93,7 +121,7 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
                          int fixed_faces, const MeshingOptions& options,
                          const std::vector<std::vector<Segment>>& contacts,
                          std::vector<TriMesh>& meshed, std::vector<double>& target,
-                         MeshingReport& report) {
+                         MeshingReport& report, MeshingProgress& progress) {
   const int wanted = std::max(options.patch_count - fixed_faces, 2 * static_cast<int>(automatic.size()));
   if (wanted != options.patch_count - fixed_faces)
     report.warnings.push_back("patch count " + std::to_string(options.patch_count) +
@@ -108,6 +136,8 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
   double edge = edge_for_patch_count(area, wanted) / cgal_edge_ratio;
   int best_error = -1, best_count = 0, last_count = 0;
   double last_edge = 0.0;
+  // Planned: two passes at the first edge (most scenes need one or two).
+  for (int i : automatic) progress.plan(2 * meshing_work(clean[i], edge));
   constexpr int max_passes = 4;
   for (int pass = 1; pass <= max_passes; ++pass) {
     std::vector<TriMesh> trial(automatic.size());
@@ -115,6 +145,7 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
     // parallel: the same meshes for any thread count.
     tbb::parallel_for(std::size_t{0}, automatic.size(), [&](std::size_t k) {
       trial[k] = mesh_surface(clean[automatic[k]], edge, options, contacts[automatic[k]]);
+      if (pass <= 2) progress.add(meshing_work(clean[automatic[k]], edge));
     });
     int count = 0;
     for (const TriMesh& m : trial) count += static_cast<int>(m.n_faces());
@@ -161,10 +192,13 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
   std::vector<double> target(n, 0.0);
   std::vector<int> automatic;
   int fixed_faces = 0;
+  MeshingProgress progress(options.progress);
   for (std::size_t i = 0; i < n; ++i) {
     clean[i] = clean_surface(surfaces[i].mesh, surfaces[i].name, report);
     if (clean[i].n_faces() == 0)
       report.warnings.push_back("surface '" + surfaces[i].name + "' has no faces");
+    if (surfaces[i].target_edge_m > 0 || options.patch_count <= 0)
+      progress.plan(meshing_work(clean[i], surfaces[i].target_edge_m));
   }
   const std::vector<std::vector<Segment>> contacts = all_contacts(clean, options);
   for (std::size_t i = 0; i < n; ++i) {
@@ -175,14 +209,17 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
     target[i] = std::max(surfaces[i].target_edge_m, 0.0);
     meshed[i] = mesh_surface(clean[i], target[i], options, contacts[i]);
     fixed_faces += static_cast<int>(meshed[i].n_faces());
+    progress.add(meshing_work(clean[i], target[i]));
   }
   if (!automatic.empty())
-    mesh_to_patch_count(clean, automatic, fixed_faces, options, contacts, meshed, target, report);
+    mesh_to_patch_count(clean, automatic, fixed_faces, options, contacts, meshed, target, report,
+                        progress);
 
   PatchMesh patches;
   for (std::size_t i = 0; i < n; ++i)
     patches.append(meshed[i], surfaces[i].material, surfaces[i].name);
   edge_statistics(patches, target, report);
+  progress.finish();
   return patches;
 }
 

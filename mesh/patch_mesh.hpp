@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,11 +42,15 @@ struct MeshingReport {
 /// remesher and split in the final mesh. grid: surfaces made of quadrilaterals get a structured
 /// grid (grid_mesh.hpp) instead of CGAL's isotropic remeshing. contacts: planar surfaces that
 /// others stand on are meshed along the contact lines (contact_mesh.hpp).
+/// progress (optional) receives the fraction of the meshing work done, in [0, 1], from any
+/// thread (calls may overlap): remeshing's work is counted in expected faces (area / edge^2),
+/// and a patch_count search's passes after the second count as nothing (it reaches 1 at the end).
 struct MeshingOptions {
   int patch_count = 0;
   double sharp_angle_deg = 30.0;
   bool grid = true;
   bool contacts = true;
+  std::function<void(double)> progress = {};
 };
 
 /// All surfaces as one triangle mesh. Per face: material, surface index, area (m^2), unit normal

@@ -61,6 +61,9 @@ target_sources(make_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bench/referenc
 # The example scenes are solved and exported once, by a fixture, for all of them.
 relrad_test_suite(web relrad_io LABELS browser FIXTURES_REQUIRED web_examples)
 if(TARGET test_web)
+  # The browser tests read relrad's PNGs and Chromium's screenshots with OpenImageIO directly
+  # (relrad itself loads it as a module, io/formats/image/image_module.hpp).
+  target_link_libraries(test_web PRIVATE PkgConfig::OIIO)
   add_dependencies(test_web relrad)
   add_test(NAME web_solve_examples
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/solve_examples.sh $<TARGET_FILE:relrad>

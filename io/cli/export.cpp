@@ -11,6 +11,7 @@
 #include "io/formats/web/web_scene.hpp"
 #include "io/formats/web/web_viewer.hpp"
 #include "io/guards/atomic_file.hpp"
+#include "io/guards/run_files.hpp"
 
 namespace relrad {
 
@@ -30,7 +31,7 @@ bool wants_folder(const std::filesystem::path& out) {
 }
 
 int run_export(const ExportArgs& args) {
-  std::filesystem::path inputs[] = {args.solution};
+  RunFiles files;
   const bool folder = wants_folder(args.output);
   if (!folder && args.output.extension() != ".glb")
     throw CLI::ValidationError("-o", args.output.string() + ": use a folder (DIR/) or a .glb file name");
@@ -43,9 +44,11 @@ int run_export(const ExportArgs& args) {
       throw OutputError(args.output.string() + ": holds the input " + args.solution.string() +
                         "; export to another folder");
     check_web_viewer_target(args.output);
+    files.input(args.solution, "solution file");
   } else {
-    check_output_path(args.output, inputs);
-    check_output_writable(args.output);
+    files.output(args.output, "-o");
+    files.input(args.solution, "solution file");
+    files.prepare_outputs();
   }
   CameraSpec pose = observer_spec(args.observer);
   pose.forward = Camera(pose).forward();  // --look-at resolved into the S' direction

@@ -43,7 +43,8 @@ struct FlyArgs {
   ShadingArgs shading;
   DisplayArgs display;
   bool exr = false, fields = false, apparent = false, mp4 = false, collect = false, quiet = false;
-  double fps = 30.0, apparent_angle_deg = 0.5;
+  double fps = 30.0;
+  ApparentMeshOptions apparent_mesh;
 };
 
 /// Names of a frame's files, in DIR.
@@ -106,7 +107,7 @@ std::string settings_fingerprint(const FlyArgs& a) {
   s["observer"] = {o.fov_deg, o.size, o.spp, parse_seed(o.seed).value_or(0)};
   s["shading"] = {sh.mode, sh.truncate, sh.sky, sh.sky_value, sh.wavelengths};
   s["display"] = {a.display.quantity, a.display.tone, a.display.exposure.value_or(0.0)};
-  s["apparent_angle_deg"] = a.apparent_angle_deg;
+  s["apparent_angle_deg"] = a.apparent_mesh.max_edge_angle_deg;
   s["version"] = RELRAD_VERSION;
   return fnv1a_hex(s.dump());
 }
@@ -132,8 +133,9 @@ void check_settings(const fs::path& dir, const std::vector<int>& frames, const F
 }
 
 /// Half-open frame range "A:B" (either end may be omitted; B is clipped to count, so that
-/// shards of a fixed size cover any path). A range that starts at or past the last frame, or
-/// is empty, is a usage error saying which frames exist.
+/// shards of a fixed size cover any path, and a shard that starts past the end is empty: a
+/// farm's array may be larger than the path). An empty A:B is a usage error saying which frames
+/// exist.
 std::pair<int, int> frame_range(const std::string& text, int count) {
   if (text.empty()) return {0, count};
   const auto colon = text.find(':');
@@ -154,9 +156,8 @@ std::pair<int, int> frame_range(const std::string& text, int count) {
   const int a = number(text.substr(0, colon), 0), b = number(text.substr(colon + 1), count);
   const std::string exists = "the path has " + std::to_string(count) + " frame" +
                              (count == 1 ? "" : "s") + ", 0:" + std::to_string(count);
-  if (a >= count)
-    throw CLI::ValidationError("--frames", text + " starts at or after the last frame: " + exists);
   if (a >= b) throw CLI::ValidationError("--frames", text + " is empty (A must be below B); " + exists);
+  if (a >= count) return {count, count};  // a farm shard past the path's end: run_fly says so
   return {a, std::min(b, count)};
 }
 
@@ -207,12 +208,10 @@ struct Sequence {
       if (is_image_path(name)) write_image(dir / name, image, tone, meta);
     FieldMetadata field_meta(meta.begin(), meta.end());
     field_meta.emplace_back("tau_s", nlohmann::json(s.tau_s).dump());
-    ApparentMeshOptions mesh_options;
-    mesh_options.max_edge_angle_deg = args.apparent_angle_deg;
     write_observer_files(view, camera, shading, tone,
                          args.fields ? dir / numbered("fields", k, ".vtp") : fs::path(),
                          args.apparent ? dir / numbered("apparent", k, ".vtp") : fs::path(),
-                         field_meta, mesh_options);
+                         field_meta, args.apparent_mesh);
     write_file_atomically(dir / files.sidecar, [&](const fs::path& tmp) {
       std::ofstream out(tmp);
       out << side.dump(2) << '\n';
@@ -223,7 +222,8 @@ struct Sequence {
 };
 
 /// frames.json and the .pvd collections from every sidecar present: a pure function of them.
-int collect(const FlyArgs& a, const FlyPath& path) {
+/// Returns the frames present; written receives the names of the files written.
+int collect(const FlyArgs& a, const FlyPath& path, std::vector<std::string>& written) {
   const int count = path.schedule.count;
   nlohmann::json frames = nlohmann::json::array();
   std::vector<CollectionEntry> fields, apparent;
@@ -254,8 +254,15 @@ int collect(const FlyArgs& a, const FlyPath& path) {
     if (!out.flush())
       throw OutputError("cannot write '" + (a.out_dir / "frames.json").string() + "'");
   });
-  if (!fields.empty()) write_pvd(a.out_dir / "fields.pvd", fields);
-  if (!apparent.empty()) write_pvd(a.out_dir / "apparent.pvd", apparent);
+  written.push_back("frames.json");
+  if (!fields.empty()) {
+    write_pvd(a.out_dir / "fields.pvd", fields);
+    written.push_back("fields.pvd");
+  }
+  if (!apparent.empty()) {
+    write_pvd(a.out_dir / "apparent.pvd", apparent);
+    written.push_back("apparent.pvd");
+  }
   return static_cast<int>(frames.size());
 }
 
@@ -319,6 +326,24 @@ void add_outputs(RunFiles& files, const FlyArgs& a, const std::vector<int>& todo
   if (a.mp4) files.output(a.out_dir / "fly.mp4", "--mp4");
 }
 
+/// The "wrote" lines: each kind of frame file once, with the frames written (rendered, in
+/// order), then the collected files.
+void print_written(const FlyArgs& a, const std::vector<int>& rendered,
+                   const std::vector<std::string>& collected) {
+  if (!rendered.empty()) {
+    const FrameFiles first = frame_files(a, rendered.front()), last = frame_files(a, rendered.back());
+    std::vector<std::string> names = first.outputs, final_names = last.outputs;
+    names.push_back(first.sidecar);
+    final_names.push_back(last.sidecar);
+    for (size_t i = 0; i < names.size(); ++i)
+      std::cout << "wrote " << (a.out_dir / names[i]).string()
+                << (rendered.size() > 1 ? " ... " + final_names[i] : std::string()) << " ("
+                << rendered.size() << (rendered.size() == 1 ? " file)\n" : " files)\n");
+  }
+  for (const std::string& name : collected)
+    std::cout << "wrote " << (a.out_dir / name).string() << '\n';
+}
+
 int run_fly(const FlyArgs& a) {
   RunFiles files;
   files.input(a.solution, "solution file");
@@ -326,6 +351,13 @@ int run_fly(const FlyArgs& a) {
   const FlyPath path = read_path(a.path);  // every frame's pose checked
   const std::vector<WorldlineState> states = frame_states(path.worldline, path.schedule);
   const auto [first, last] = frame_range(a.frames, path.schedule.count);
+  if (first >= last && !a.collect) {
+    // Not an error (fixed-size shards of a farm overshoot short paths), but never silent.
+    std::cerr << "relrad fly: --frames " << a.frames << " lies past the path's last frame (the path has "
+              << path.schedule.count << " frames, 0:" << path.schedule.count
+              << "): nothing to render\n";
+    return exit_ok;
+  }
   // Usage errors (--seed, --size, --sky-value, ...) before the folder is made or a file read.
   const CameraSpec base = observer_spec(a.observer);
   const ShadingOptions shading = shading_options(a.shading);
@@ -340,6 +372,8 @@ int run_fly(const FlyArgs& a) {
   check_settings(a.out_dir, done_before, a, fingerprint);
 
   if (!todo.empty()) {
+    ProgressBar progress(a.quiet, {{"reading", 0.02}, {"frames", 1.0}});
+    progress.update("reading", 0.0);
     const Solution solution = read_solution(a.solution);
     const SceneView view(solution);
     Sequence seq{a, path, view, states, base, shading, {}, {}, fingerprint};
@@ -350,7 +384,6 @@ int run_fly(const FlyArgs& a) {
                           seq.tone.quantity);
     seq.metadata = {{"solution", a.solution.filename().string()},
                     {"path", a.path.filename().string()}};
-    ProgressBar progress(a.quiet);
     std::atomic<int> done{0};
     progress.update("frames", 0.0);
     // One frame per task; each render is itself parallel, and running frames side by side
@@ -361,7 +394,8 @@ int run_fly(const FlyArgs& a) {
     });
     progress.done();
   }
-  const int present = collect(a, path);
+  std::vector<std::string> collected;
+  const int present = collect(a, path, collected);
   if (!a.quiet && a.collect)
     std::cout << "collected " << present << " of " << path.schedule.count << " frames in "
               << a.out_dir.string() << '\n';
@@ -369,6 +403,7 @@ int run_fly(const FlyArgs& a) {
     std::cout << "rendered " << todo.size() << " frames (" << (last - first - todo.size())
               << " already complete); " << present << " of " << path.schedule.count
               << " frames in " << a.out_dir.string() << '\n';
+  if (!a.quiet) print_written(a, todo, collected);
   if (a.mp4) {
     if (present < path.schedule.count)
       std::cerr << "Warning: not all frames are present yet; no mp4 written\n";
@@ -389,10 +424,12 @@ CommandAction add_fly_command(CLI::App& app) {
   app.add_option("path", a->path, "Path file (JSON): worldline, camera orientation, frames")
       ->required();
   app.add_option("-o,--output", a->out_dir, "Output folder")->required();
-  app.add_option("--frames", a->frames, "Render only frames A..B-1 (half-open, from 0)");
+  app.add_option("--frames", a->frames, "Render only frames A:B, i.e. A to B-1 (from 0; either end may be left out; "
+                 "default: every frame)");
   app.add_option("--fov", a->observer.fov_deg, "Vertical field of view, degrees in (0, 180)");
   app.add_option("--size", a->observer.size, "Image size WIDTHxHEIGHT in pixels");
-  app.add_option("--spp", a->observer.spp, "Samples per pixel (stratified jitter)");
+  app.add_option("--spp", a->observer.spp,
+                 "Samples per pixel (correlated multi-jittered); 16 gives edges within 0.08 px RMS");
   app.add_option("--seed", a->observer.seed, "Seed of the pixel jitter (the same for every frame)");
   add_shading_options(app, a->shading);
   add_display_options(app, a->display);
@@ -401,9 +438,7 @@ CommandAction add_fly_command(CLI::App& app) {
                "Also write each frame's per-patch fields (.vtp) and fields.pvd");
   app.add_flag("--apparent-mesh", a->apparent,
                "Also write each frame's apparent mesh and apparent.pvd");
-  app.add_option("--apparent-angle", a->apparent_angle_deg,
-                 "Apparent mesh: largest angle an edge may subtend as seen, degrees")
-      ->check(CLI::PositiveNumber);
+  add_apparent_angle_option(app, a->apparent_mesh);
   app.add_flag("--mp4", a->mp4, "Encode fly.mp4 with ffmpeg once all frames are present");
   app.add_option("--fps", a->fps, "Frame rate of the mp4")->check(CLI::PositiveNumber);
   app.add_flag("--collect", a->collect,

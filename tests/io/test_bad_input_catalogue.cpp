@@ -260,8 +260,6 @@ const BadCase cases[] = {
     {"fly_hyperbolic_reaches_beta_one", "fly -q @/solution.vtp @/fly/hyperbolic.json -o @/fly", 1, {"hyperbolic.json:/worldline", "frame 1 of 12"}},
     {"fly_velocity_along_up", "fly -q @/solution.vtp @/fly/along_up.json -o @/fly", 1, {"along_up.json:/camera/up", "frame 0"}},
     {"fly_keyframes_through_look_at", "fly -q @/solution.vtp @/fly/through_look_at.json -o @/fly", 1, {"through_look_at.json:/camera/look_at_m", "frame 5 of 11"}},
-    {"fly_frames_past_the_end", "fly -q @/solution.vtp @/fly/p12.json -o @/fly --frames 50:60", 2, {"--frames", "12 frames, 0:12"}},
-    {"fly_frames_start_at_the_end", "fly -q @/solution.vtp @/fly/p12.json -o @/fly --frames 12:20", 2, {"--frames", "12 frames, 0:12"}},
     {"fly_frames_empty", "fly -q @/solution.vtp @/fly/p12.json -o @/fly --frames 3:3", 2, {"--frames", "empty"}},
     {"path_duplicate_key", "fly -q @/solution.vtp @/fly/dup.json -o @/fly", 1, {"dup.json:/worldline/beta", "duplicate key"}},
     {"view_forward_along_up", "view @/solution.vtp -o @/a.exr --forward 0,1,0", 2, {"--forward", "parallel"}},
