@@ -1,6 +1,7 @@
 #include "view/tonemap.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "radiosity/cie.hpp"
@@ -82,19 +83,29 @@ std::uint8_t encode_srgb(double linear) {
   return static_cast<std::uint8_t>(std::lround(v * 255.0));
 }
 
+/// Exposure, tone curve and sRGB encoding of one display-linear-to-be colour.
+std::array<std::uint8_t, 3> encode(const Eigen::Vector3d& absolute, const ToneSettings& s) {
+  const Eigen::Vector3d rgb = absolute * s.exposure;
+  return {encode_srgb(curve(rgb[0], s.curve)), encode_srgb(curve(rgb[1], s.curve)),
+          encode_srgb(curve(rgb[2], s.curve))};
+}
+
 }  // namespace
+
+std::array<std::uint8_t, 3> display_srgb(const Eigen::Vector3d& xyz, const ToneSettings& s) {
+  return encode(bring_into_gamut(xyz_to_linear_srgb(xyz)), s);
+}
 
 std::vector<std::uint8_t> tone_map(const RenderedImage& image, const ToneSettings& s) {
   const size_t pixels = static_cast<size_t>(image.width) * image.height;
   std::vector<std::uint8_t> out(3 * pixels);
   for (size_t p = 0; p < pixels; ++p) {
-    Eigen::Vector3d rgb;
-    if (s.quantity == Quantity::Total)
-      rgb = Eigen::Vector3d::Constant(image.total[p]);
-    else
-      rgb = bring_into_gamut(pixel_linear_srgb(image, p));
-    rgb *= s.exposure;
-    for (int c = 0; c < 3; ++c) out[3 * p + c] = encode_srgb(curve(rgb[c], s.curve));
+    const std::array<std::uint8_t, 3> v =
+        s.quantity == Quantity::Total
+            ? encode(Eigen::Vector3d::Constant(image.total[p]), s)
+            : display_srgb(Eigen::Vector3d(image.xyz[3 * p], image.xyz[3 * p + 1],
+                                           image.xyz[3 * p + 2]), s);
+    std::copy(v.begin(), v.end(), out.begin() + 3 * p);
   }
   return out;
 }

@@ -1,6 +1,7 @@
 // From absolute observed quantities to display values: exposure, tone curve, gamut, sRGB.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -39,6 +40,11 @@ double auto_exposure(const RenderedImage& image, Quantity quantity);
 /// the same luminance until the smallest component is 0, so luminance is kept and hue nearly so.
 Eigen::Vector3d pixel_linear_srgb(const RenderedImage& image, size_t pixel);
 Eigen::Vector3d bring_into_gamut(const Eigen::Vector3d& linear_srgb);
+
+/// The 8-bit sRGB display colour (R, G, B) of one absolute colour (CIE XYZ, Y in cd m^-2) under
+/// settings' exposure and curve, whatever settings.quantity: what tone_map gives a colour pixel
+/// of that XYZ. The display arrays of the .vtp files use it, so ParaView shows the PNG's colours.
+std::array<std::uint8_t, 3> display_srgb(const Eigen::Vector3d& xyz, const ToneSettings& settings);
 
 /// 8-bit sRGB (IEC 61966-2-1 transfer curve), 3 channels per pixel, row-major from top-left.
 std::vector<std::uint8_t> tone_map(const RenderedImage& image, const ToneSettings& settings);

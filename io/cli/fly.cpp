@@ -183,6 +183,7 @@ struct Sequence {
   CameraSpec base;
   ShadingOptions shading;
   ToneSettings tone;
+  ToneSettings file_tone;  // the .vtp display colours' (colour_tone of tone)
   ImageMetadata metadata;
   std::string fingerprint;  // settings_fingerprint, recorded in every sidecar
 
@@ -207,15 +208,15 @@ struct Sequence {
     side["settings"] = fingerprint;
     const RenderedImage image = render(view, camera, shading);
     for (const auto& name : files.outputs)
-      if (is_image_path(name)) write_image(dir / name, image, tone, meta);
+      if (is_image_path(name)) write_image(dir / name, image, camera, tone, meta);
     FieldMetadata field_meta(meta.begin(), meta.end());
     field_meta.emplace_back("tau_s", nlohmann::json(s.tau_s).dump());
     ApparentMeshOptions mesh_options;
     mesh_options.max_edge_angle_deg = args.apparent_angle_deg;
-    write_observer_files(view, camera, shading, tone,
+    write_observer_files(view, camera, shading, file_tone,
                          args.fields ? dir / numbered("fields", k, ".vtp") : fs::path(),
                          args.apparent ? dir / numbered("apparent", k, ".vtp") : fs::path(),
-                         field_meta, mesh_options);
+                         field_meta, mesh_options, FileTime{s.tau_s});
     write_file_atomically(dir / files.sidecar, [&](const fs::path& tmp) {
       std::ofstream out(tmp);
       out << side.dump(2) << '\n';
@@ -327,12 +328,17 @@ int run_fly(const FlyArgs& a) {
     const Solution solution = read_solution(a.solution);
     const SceneView view(solution);
     Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),
-                 {}, {}, fingerprint};
+                 {}, {}, {}, fingerprint};
     seq.tone.quantity = *parse_quantity(a.display.quantity);
     seq.tone.curve = *parse_tone_curve(a.display.tone);
     seq.tone.exposure =
         sequence_exposure(a, view, frame_camera(states[0], path.orientation, seq.base), seq.shading,
                           seq.tone.quantity);
+    seq.file_tone = a.fields || a.apparent
+                        ? colour_tone(seq.tone, view,
+                                      frame_camera(states[0], path.orientation, seq.base),
+                                      seq.shading)
+                        : seq.tone;
     seq.metadata = {{"solution", a.solution.filename().string()},
                     {"path", a.path.filename().string()}};
     ProgressBar progress(a.quiet);

@@ -205,6 +205,15 @@ double rest_exposure(const SceneView& view, const CameraSpec& spec, const Shadin
   return auto_exposure(render(view, Camera(rest), rest_shading), quantity);
 }
 
+ToneSettings colour_tone(const ToneSettings& tone, const SceneView& view, const CameraSpec& spec,
+                         const ShadingOptions& shading) {
+  if (tone.quantity == Quantity::Colour) return tone;
+  ToneSettings colour = tone;
+  colour.quantity = Quantity::Colour;
+  colour.exposure = rest_exposure(view, spec, shading, Quantity::Colour);
+  return colour;
+}
+
 void add_display_options(CLI::App& app, DisplayArgs& a, bool self_exposure) {
   app.add_option("--quantity", a.quantity, "PNG shows: colour | total (grey total radiance, Eq. 15)")
       ->check(CLI::IsMember({"colour", "color", "total"}));

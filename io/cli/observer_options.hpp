@@ -71,6 +71,12 @@ void add_display_options(CLI::App& app, DisplayArgs& args, bool self_exposure = 
 double rest_exposure(const SceneView& view, const CameraSpec& spec, const ShadingOptions& shading,
                      Quantity quantity);
 
+/// The tone of the .vtp files' display colours: tone itself for colour pictures; for
+/// --quantity total (whose exposure is per W m^-2 sr^-1, not per cd m^-2) the same curve at the
+/// colour exposure of spec's view at rest (rest_exposure).
+ToneSettings colour_tone(const ToneSettings& tone, const SceneView& view, const CameraSpec& spec,
+                         const ShadingOptions& shading);
+
 /// Image metadata describing the observer and shading, for EXR/PNG headers.
 std::vector<std::pair<std::string, std::string>> observer_metadata(const CameraSpec& spec,
                                                                    const ShadingOptions& shading);

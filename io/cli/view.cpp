@@ -56,17 +56,17 @@ int run_view(const ViewArgs& args) {
   tone.quantity = *parse_quantity(args.display.quantity);
   tone.curve = *parse_tone_curve(args.display.tone);
   auto metadata = observer_metadata(spec, shading);
-  metadata.emplace_back("solution", args.solution.string());
-  bool need_exposure = false;
+  metadata.emplace_back("solution", args.solution.filename().string());
+  bool need_exposure = !args.fields.empty() || !args.apparent_mesh.empty();
   for (const auto& out : args.outputs) need_exposure |= out.extension() != ".exr";
-  need_exposure |= !args.apparent_mesh.empty();
   if (need_exposure) tone.exposure = exposure_for(args, view, spec, shading, image, tone.quantity);
   for (const auto& out : args.outputs) {
-    write_image(out, image, tone, metadata);
+    write_image(out, image, camera, tone, metadata);
     if (!args.quiet) std::cout << "wrote " << out.string() << '\n';
   }
-  write_observer_files(view, camera, shading, tone, args.fields, args.apparent_mesh,
-                       FieldMetadata(metadata.begin(), metadata.end()));
+  if (need_exposure && (!args.fields.empty() || !args.apparent_mesh.empty()))
+    write_observer_files(view, camera, shading, colour_tone(tone, view, spec, shading), args.fields,
+                         args.apparent_mesh, FieldMetadata(metadata.begin(), metadata.end()));
   return exit_ok;
 }
 

@@ -12,6 +12,7 @@
 #include <vtkStringArray.h>
 #include <vtkUnsignedCharArray.h>
 
+#include <array>
 #include <cstdio>
 #include <fstream>
 
@@ -38,9 +39,29 @@ vtkSmartPointer<vtkDoubleArray> scalars(const char* name, const std::vector<doub
   return a;
 }
 
-vtkSmartPointer<vtkDoubleArray> vectors(const char* name, const std::vector<Eigen::Vector3d>& v) {
+using ComponentNames = std::array<const char*, 3>;
+constexpr ComponentNames rgb_names{"R", "G", "B"}, xyz_names{"X", "Y", "Z"};
+
+void name_components(vtkDataArray* a, const ComponentNames& names) {
+  for (int c = 0; c < 3; ++c) a->SetComponentName(c, names[c]);
+}
+
+vtkSmartPointer<vtkDoubleArray> vectors(const char* name, const std::vector<Eigen::Vector3d>& v,
+                                        const ComponentNames& names = xyz_names) {
   auto a = named<vtkDoubleArray>(name, 3, v.size());
   for (size_t i = 0; i < v.size(); ++i) a->SetTypedTuple(static_cast<vtkIdType>(i), v[i].data());
+  name_components(a, names);
+  return a;
+}
+
+/// The display colour of each absolute XYZ (Y in cd m^-2) through tone, as the PNG of the same
+/// view shows it: ParaView draws it as it is with Map Scalars off.
+vtkSmartPointer<vtkUnsignedCharArray> display_colours(const std::vector<Eigen::Vector3d>& xyz,
+                                                      const ToneSettings& tone) {
+  auto a = named<vtkUnsignedCharArray>("display_srgb", 3, xyz.size());
+  for (size_t i = 0; i < xyz.size(); ++i)
+    a->SetTypedTuple(static_cast<vtkIdType>(i), display_srgb(xyz[i], tone).data());
+  name_components(a, rgb_names);
   return a;
 }
 
@@ -59,9 +80,14 @@ void add_doubles(vtkFieldData* fd, const char* name, std::initializer_list<doubl
 }
 
 /// The observer, camera basis and units shared by both kinds of file.
-vtkSmartPointer<vtkFieldData> observer_field_data(const Camera& camera, const FieldMetadata& extra,
+vtkSmartPointer<vtkFieldData> observer_field_data(const Camera& camera, const FileTime& time,
+                                                  const ToneSettings& tone,
+                                                  const FieldMetadata& extra,
                                                   const std::string& units) {
   auto fd = vtkSmartPointer<vtkFieldData>::New();
+  // VTK's XML readers take a field array named TimeValue as the dataset's time, so a series of
+  // these files keeps its time axis in ParaView without the .pvd.
+  if (time.proper_time_s) add_doubles(fd, "TimeValue", {*time.proper_time_s});
   const CameraSpec& s = camera.spec();
   add_doubles(fd, "observer_position_m", {s.position_m.x(), s.position_m.y(), s.position_m.z()});
   add_doubles(fd, "observer_time_s", {s.time_s});
@@ -72,6 +98,8 @@ vtkSmartPointer<vtkFieldData> observer_field_data(const Camera& camera, const Fi
         std::pair{"camera_up", camera.up()}})
     add_doubles(fd, name, {v.x(), v.y(), v.z()});
   add_doubles(fd, "camera_vertical_fov_deg", {s.vertical_fov_deg});
+  add_doubles(fd, "tone_exposure", {tone.exposure});
+  add_string(fd, "tone_curve", to_string(tone.curve));
   add_string(fd, "units", units);
   for (const auto& [name, value] : extra) add_string(fd, name, value);
   return fd;
@@ -89,16 +117,21 @@ vtkSmartPointer<vtkCellArray> triangles(const std::vector<std::array<int, 3>>& t
 }
 
 const char* fields_units =
-    "doppler: 1 (D = lambda'/lambda); luminance, rest_luminance: cd m^-2; xyz: CIE 1931, Y in "
-    "cd m^-2; linear_srgb: linear sRGB (D65), absolute (luminance in cd m^-2); gain: 1 "
-    "(luminance / rest_luminance, NaN for black patches); visible: 0/1; distance (scene frame), "
-    "apparent_distance (observer frame): m; direction_observer: unit, observer frame (boost "
-    "axes); Points: m, scene frame; observer_position_m: m; observer_time_s: s; observer_beta: c";
+    "display_srgb: 8-bit sRGB display colour (R, G, B) through tone_exposure (per cd m^-2) and "
+    "tone_curve, as the PNG of this view; doppler: 1 (D = lambda'/lambda); luminance, "
+    "rest_luminance: cd m^-2; xyz: CIE 1931 (X, Y, Z), Y in cd m^-2; linear_srgb: linear sRGB "
+    "(R, G, B; D65), absolute (luminance in cd m^-2), brought into gamut; gain: 1 (luminance / "
+    "rest_luminance, NaN for black patches); visible: 0/1; distance (scene frame), "
+    "apparent_distance (observer frame): m; direction_observer: unit (X, Y, Z), observer frame "
+    "(boost axes); material, surface: indices into the solution's materials and surface_names; "
+    "Points: m, scene frame; observer_position_m: m; observer_time_s: s (scene time); "
+    "observer_beta: c; TimeValue (fly-throughs): s, the observer's proper time";
 
 }  // namespace
 
 void write_fields(const std::filesystem::path& file, const PatchMesh& mesh, const ObserverFields& f,
-                  const Camera& camera, const FieldMetadata& metadata) {
+                  const Camera& camera, const ToneSettings& tone, const FileTime& time,
+                  const FieldMetadata& metadata) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -121,10 +154,11 @@ void write_fields(const std::filesystem::path& file, const PatchMesh& mesh, cons
     surface->SetValue(static_cast<vtkIdType>(i), mesh.surface(static_cast<int>(i)));
   }
   vtkCellData* cd = poly->GetCellData();
+  cd->AddArray(display_colours(f.xyz, tone));
   cd->AddArray(scalars("doppler", f.doppler));
   cd->AddArray(scalars("luminance", luminance));
   cd->AddArray(vectors("xyz", f.xyz));
-  cd->AddArray(vectors("linear_srgb", f.linear_srgb));
+  cd->AddArray(vectors("linear_srgb", f.linear_srgb, rgb_names));
   cd->AddArray(scalars("rest_luminance", f.rest_luminance));
   cd->AddArray(scalars("gain", f.gain));
   cd->AddArray(visible);
@@ -134,12 +168,23 @@ void write_fields(const std::filesystem::path& file, const PatchMesh& mesh, cons
   cd->AddArray(material);
   cd->AddArray(surface);
   cd->SetActiveScalars("doppler");
-  poly->SetFieldData(observer_field_data(camera, metadata, fields_units));
+  poly->SetFieldData(observer_field_data(camera, time, tone, metadata, fields_units));
   write_polydata(file, poly);
 }
 
+/// Per triangle, the mean of a per-vertex quantity over its three corners.
+template <class T>
+std::vector<T> triangle_means(const ApparentMesh& m, const std::vector<T>& per_vertex) {
+  std::vector<T> out(m.triangles.size());
+  for (size_t t = 0; t < m.triangles.size(); ++t) {
+    const auto& [a, b, c] = m.triangles[t];
+    out[t] = (per_vertex[a] + per_vertex[b] + per_vertex[c]) / 3.0;
+  }
+  return out;
+}
+
 void write_apparent_mesh(const std::filesystem::path& file, const ApparentMesh& m,
-                         const Camera& camera, const ToneSettings& tone,
+                         const Camera& camera, const ToneSettings& tone, const FileTime& time,
                          const FieldMetadata& metadata) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   auto points = vtkSmartPointer<vtkPoints>::New();
@@ -149,54 +194,45 @@ void write_apparent_mesh(const std::filesystem::path& file, const ApparentMesh& 
     points->SetPoint(static_cast<vtkIdType>(v), m.positions[v].data());
   poly->SetPoints(points);
   poly->SetPolys(triangles(m.triangles));
+  // Scene-frame place of every vertex: a map of the points, so point data.
+  poly->GetPointData()->AddArray(vectors("scene_position", m.scene_position_m));
 
-  // The display colour goes through the same tone curve as the PNG: one "pixel" per vertex.
-  const size_t n = m.positions.size();
-  RenderedImage strip;
-  strip.width = static_cast<int>(n);
-  strip.height = n > 0 ? 1 : 0;
-  strip.xyz.resize(3 * n);
-  strip.total.assign(n, 0.0f);
-  std::vector<double> luminance(n);
-  for (size_t v = 0; v < n; ++v) {
-    for (int c = 0; c < 3; ++c) strip.xyz[3 * v + c] = static_cast<float>(m.xyz[v][c]);
-    luminance[v] = m.xyz[v].y();
-  }
-  ToneSettings colour = tone;
-  colour.quantity = Quantity::Colour;
-  const std::vector<std::uint8_t> srgb =
-      n > 0 ? tone_map(strip, colour) : std::vector<std::uint8_t>{};
-  auto srgb_array = named<vtkUnsignedCharArray>("srgb", 3, n);
-  for (size_t i = 0; i < srgb.size(); ++i) srgb_array->SetValue(static_cast<vtkIdType>(i), srgb[i]);
-  vtkPointData* pd = poly->GetPointData();
-  pd->AddArray(srgb_array);
-  pd->AddArray(vectors("linear_srgb", m.linear_srgb));
-  pd->AddArray(vectors("xyz", m.xyz));
-  pd->AddArray(scalars("luminance", luminance));
-  pd->AddArray(scalars("doppler", m.doppler));
-  pd->AddArray(vectors("scene_position", m.scene_position_m));
-  pd->SetActiveScalars("srgb");
+  // Colours are cell data, as in the fields file: each triangle the mean of its corners.
+  const std::vector<Eigen::Vector3d> xyz = triangle_means(m, m.xyz);
+  const std::vector<Eigen::Vector3d> rgb = triangle_means(m, m.linear_srgb);
+  const std::vector<double> doppler = triangle_means(m, m.doppler);
+  std::vector<double> luminance(xyz.size());
+  for (size_t t = 0; t < xyz.size(); ++t) luminance[t] = xyz[t].y();
   auto patch = named<vtkIntArray>("patch", 1, m.triangles.size());
   auto level = named<vtkIntArray>("level", 1, m.triangles.size());
   for (size_t t = 0; t < m.triangles.size(); ++t) {
     patch->SetValue(static_cast<vtkIdType>(t), m.triangle_patch[t]);
     level->SetValue(static_cast<vtkIdType>(t), m.triangle_level[t]);
   }
-  poly->GetCellData()->AddArray(patch);
-  poly->GetCellData()->AddArray(level);
+  vtkCellData* cd = poly->GetCellData();
+  cd->AddArray(display_colours(xyz, tone));
+  cd->AddArray(vectors("linear_srgb", rgb, rgb_names));
+  cd->AddArray(vectors("xyz", xyz));
+  cd->AddArray(scalars("luminance", luminance));
+  cd->AddArray(scalars("doppler", doppler));
+  cd->AddArray(patch);
+  cd->AddArray(level);
+  cd->SetActiveScalars("display_srgb");
 
   auto fd = observer_field_data(
-      camera, metadata,
-      "Points: m, observer frame, relative to the observer; srgb: 8-bit display sRGB; "
-      "linear_srgb: linear sRGB (D65), absolute (luminance in cd m^-2); xyz: CIE 1931, Y in "
-      "cd m^-2; luminance: cd m^-2; doppler: 1; scene_position: m, scene frame");
+      camera, time, tone, metadata,
+      "Points: m, observer frame, relative to the observer; cells: display_srgb: 8-bit sRGB "
+      "display colour (R, G, B) through tone_exposure (per cd m^-2) and tone_curve, as the PNG "
+      "of this view; linear_srgb: linear sRGB (R, G, B; D65), absolute (luminance in cd m^-2), "
+      "brought into gamut; xyz: CIE 1931 (X, Y, Z), Y in cd m^-2; luminance: cd m^-2; doppler: "
+      "1 (each the mean of the triangle's corners); patch: the solution's cell; level: "
+      "subdivision level; points: scene_position: m, scene frame; TimeValue (fly-throughs): s, "
+      "the observer's proper time");
   add_string(fd, "axes",
              m.camera_axes ? "camera: x = right, y = up, z = -forward; a camera at the origin "
                              "looking down -z with view-up +y and view angle "
                              "camera_vertical_fov_deg shows the picture"
                            : "boost: axes of the pure boost from the scene frame");
-  add_doubles(fd, "tone_exposure", {tone.exposure});
-  add_string(fd, "tone_curve", to_string(tone.curve));
   poly->SetFieldData(fd);
   write_polydata(file, poly);
 }
@@ -223,7 +259,7 @@ void write_observer_files(const SceneView& view, const Camera& camera,
                           const ShadingOptions& shading, const ToneSettings& tone,
                           const std::filesystem::path& fields_file,
                           const std::filesystem::path& apparent_file, const FieldMetadata& metadata,
-                          const ApparentMeshOptions& options) {
+                          const ApparentMeshOptions& options, const FileTime& time) {
   if (fields_file.empty() && apparent_file.empty()) return;
   ShadingOptions colour_only = shading;
   colour_only.spectral_nm.clear();  // the files hold colour, not spectra
@@ -232,12 +268,12 @@ void write_observer_files(const SceneView& view, const Camera& camera,
   if (!fields_file.empty()) {
     const ObserverState observer{s.position_m, s.time_s, s.beta};
     write_fields(fields_file, view.mesh(), compute_observer_fields(view, shader, observer), camera,
-                 metadata);
+                 tone, time, metadata);
   }
   if (!apparent_file.empty())
     write_apparent_mesh(apparent_file,
                         build_apparent_mesh(view, shader, camera.frame(), &camera, options), camera,
-                        tone, metadata);
+                        tone, time, metadata);
 }
 
 }  // namespace relrad

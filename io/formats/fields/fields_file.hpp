@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,22 +19,32 @@ namespace relrad {
 /// Name-value pairs stored as string field data (one vtkStringArray each).
 using FieldMetadata = std::vector<std::pair<std::string, std::string>>;
 
-/// Write the patch mesh (scene frame, m) with the fields as cell data: doppler, luminance
-/// (cd m^-2), xyz, linear_srgb (absolute, cd m^-2 scale), rest_luminance (cd m^-2), gain,
-/// visible (0/1), distance (m), apparent_distance (m), direction_observer; plus the patch's
-/// material and surface index. Field data: observer_position_m, observer_time_s,
-/// observer_beta, observer_gamma, camera_forward/right/up (S', if camera), units, and metadata.
-/// Binary appended, zlib-compressed, written atomically; throws OutputError on failure.
+/// When a file was seen: the observer's proper time (s) of a fly-through frame, written as the
+/// TimeValue field array that ParaView reads as the dataset's time; empty for a single view.
+struct FileTime {
+  std::optional<double> proper_time_s;
+};
+
+/// Write the patch mesh (scene frame, m) with the fields as cell data: display_srgb (8-bit sRGB
+/// through tone: what the PNG of this view shows, for ParaView with Map Scalars off), doppler,
+/// luminance (cd m^-2), xyz (X, Y, Z), linear_srgb (R, G, B; absolute, cd m^-2 scale),
+/// rest_luminance (cd m^-2), gain (NaN on black patches), visible (0/1), distance (m),
+/// apparent_distance (m), direction_observer; the patch's material and surface index. Field
+/// data: observer_position_m, observer_time_s, observer_beta, observer_gamma,
+/// camera_forward/right/up (S'), camera_vertical_fov_deg, tone_exposure, tone_curve, TimeValue
+/// (if time has one), units, and metadata. Binary appended, zlib-compressed, written atomically;
+/// throws OutputError on failure.
 void write_fields(const std::filesystem::path& file, const PatchMesh& mesh,
-                  const ObserverFields& fields, const Camera& camera,
-                  const FieldMetadata& metadata);
+                  const ObserverFields& fields, const Camera& camera, const ToneSettings& tone,
+                  const FileTime& time, const FieldMetadata& metadata);
 
 /// Write the apparent mesh: points in the observer's coordinates (m; see ApparentMesh), point
-/// data srgb (8-bit display colour through tone, for ParaView with "Map Scalars" off),
-/// linear_srgb, xyz, luminance (cd m^-2), doppler, scene_position (m); cell data patch and
-/// level; field data as write_fields plus "axes" (how to place a ParaView camera).
+/// data scene_position (m); cell data, as in the fields file, each triangle the mean of its
+/// corners: display_srgb (8-bit, through tone), linear_srgb, xyz, luminance (cd m^-2),
+/// doppler, and its patch and level; field data as write_fields plus "axes" (how to place a
+/// ParaView camera).
 void write_apparent_mesh(const std::filesystem::path& file, const ApparentMesh& mesh,
-                         const Camera& camera, const ToneSettings& tone,
+                         const Camera& camera, const ToneSettings& tone, const FileTime& time,
                          const FieldMetadata& metadata);
 
 /// One dataset of a .pvd collection: its time (here the observer's proper time, s) and file
@@ -49,11 +60,12 @@ void write_pvd(const std::filesystem::path& file, const std::vector<CollectionEn
 
 /// What `view` and `fly` write beside an image: the fields (if fields_file is not empty) and
 /// the apparent mesh (if apparent_file is not empty) of camera's observer, computed with a
-/// Shader for shading and coloured through tone (its exposure and curve).
+/// Shader for shading and coloured through tone (its exposure, per cd m^-2, and curve; its
+/// quantity is ignored: the display colours are colours).
 void write_observer_files(const SceneView& view, const Camera& camera,
                           const ShadingOptions& shading, const ToneSettings& tone,
                           const std::filesystem::path& fields_file,
                           const std::filesystem::path& apparent_file, const FieldMetadata& metadata,
-                          const ApparentMeshOptions& options = {});
+                          const ApparentMeshOptions& options = {}, const FileTime& time = {});
 
 }  // namespace relrad

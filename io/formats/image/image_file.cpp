@@ -4,7 +4,11 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <numbers>
+
+#include <Eigen/Core>
 
 #include "io/guards/atomic_file.hpp"
 
@@ -28,10 +32,101 @@ void write_pixels(const std::filesystem::path& file, OIIO::ImageSpec spec, OIIO:
   });
 }
 
+/// A spectral channel as pbrt-v4's spectral film names it, after Fichet, Pacanowski and Wilkie
+/// (JCGT 10(3), 2021): "S0." (Stokes component 0: unpolarised emissive), the wavelength with
+/// three decimals and a comma for the decimal point (OpenEXR keeps '.' for layers), "nm".
 std::string wavelength_channel(double nm) {
-  char name[64];
-  std::snprintf(name, sizeof name, "spectral.%gnm", nm);
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3fnm", nm);
+  std::string name = std::string("S0.") + text;
+  std::replace(name.begin() + 3, name.end(), '.', ',');
   return name;
+}
+
+using Matrix4 = Eigen::Matrix4d;
+
+/// pbrt-v4's camera space: x toward the image's right, y up, z forward (a left-handed frame,
+/// since relrad's axes are right-handed). Rows are the camera basis in the observer frame S'
+/// (whose axes are the scene's for a pure boost), then the observer moved to the origin.
+Matrix4 world_to_camera(const Camera& camera) {
+  Matrix4 m = Matrix4::Identity();
+  m.block<1, 3>(0, 0) = camera.right().transpose();
+  m.block<1, 3>(1, 0) = camera.up().transpose();
+  m.block<1, 3>(2, 0) = camera.forward().transpose();
+  m.block<3, 1>(0, 3) = -m.block<3, 3>(0, 0) * camera.spec().position_m;
+  return m;
+}
+
+/// pbrt-v4's ProjectiveCamera::InitMetadata: NDC = Translate(0.5, 0.5, 0.5) Scale(0.5, 0.5, 0.5)
+/// screenFromCamera cameraFromWorld, with PerspectiveCamera's screenFromCamera =
+/// Perspective(fov, 1e-2, 1000): fov spans the shorter image side, so the screen is [-1, 1] on
+/// that side and NDC y grows upward (pbrt's convention, not OpenEXR's y-down NDC).
+Matrix4 world_to_ndc(const Camera& camera) {
+  const CameraSpec& s = camera.spec();
+  const double near_m = 1e-2, far_m = 1000.0;
+  const double tan_half_vertical = std::tan(0.5 * s.vertical_fov_deg * std::numbers::pi / 180.0);
+  const double tan_half_short = tan_half_vertical * std::min(1.0, double(s.width) / s.height);
+  Matrix4 perspective = Matrix4::Zero();
+  perspective(0, 0) = perspective(1, 1) = 1.0 / tan_half_short;
+  perspective(2, 2) = far_m / (far_m - near_m);
+  perspective(2, 3) = -far_m * near_m / (far_m - near_m);
+  perspective(3, 2) = 1.0;
+  Matrix4 to_ndc = Matrix4::Identity();
+  to_ndc.diagonal().head<3>().setConstant(0.5);
+  to_ndc.block<3, 1>(0, 3).setConstant(0.5);
+  return to_ndc * perspective * world_to_camera(camera);
+}
+
+/// An m44f attribute as pbrt-v4 writes one: element [i][j] of the matrix that multiplies column
+/// vectors, row after row.
+void add_matrix(OIIO::ImageSpec& spec, const char* name, const Matrix4& m) {
+  float values[16];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) values[4 * i + j] = static_cast<float>(m(i, j));
+  spec.attribute(name, OIIO::TypeMatrix44, values);
+}
+
+void add_vector(OIIO::ImageSpec& spec, const std::string& name, const Eigen::Vector3d& v) {
+  const float values[3] = {float(v.x()), float(v.y()), float(v.z())};
+  spec.attribute(name, OIIO::TypeVector, values);
+}
+
+/// The standard and relrad attributes of an EXR of camera's view.
+void add_exr_attributes(OIIO::ImageSpec& spec, const Camera& camera, bool spectral) {
+  // R, G, B are linear sRGB: its primaries and D65 white (IEC 61966-2-1), and whiteLuminance,
+  // the luminance (cd m^-2) of R = G = B = 1, which relrad's absolute scale makes 1.
+  const float chromaticities[8] = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+  spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), chromaticities);
+  spec.attribute("whiteLuminance", 1.0f);
+  add_matrix(spec, "worldToCamera", world_to_camera(camera));
+  add_matrix(spec, "worldToNDC", world_to_ndc(camera));
+  const CameraSpec& s = camera.spec();
+  add_vector(spec, "relrad:position_m", s.position_m);
+  add_vector(spec, "relrad:beta", s.beta);
+  spec.attribute("relrad:speed", float(camera.aberration().speed()));
+  spec.attribute("relrad:gamma", float(camera.aberration().gamma()));
+  spec.attribute("relrad:time_s", float(s.time_s));
+  add_vector(spec, "relrad:forward", camera.forward());
+  add_vector(spec, "relrad:up", camera.up());
+  spec.attribute("relrad:vertical_fov_deg", float(s.vertical_fov_deg));
+  spec.attribute("relrad:samples_per_pixel", s.samples_per_pixel);
+  spec.attribute("relrad:seed", std::to_string(s.seed));
+  spec.attribute("relrad:units:RGB",
+                 "linear sRGB (D65), scaled so that luminance is in cd m^-2; not clipped to the "
+                 "gamut: out-of-gamut colours have negative components (X, Y, Z hold them exactly)");
+  spec.attribute("relrad:units:XYZ", "CIE 1931 XYZ, Y = luminance in cd m^-2");
+  spec.attribute("relrad:units:L", "total radiance over all wavelengths, W m^-2 sr^-1");
+  spec.attribute("relrad:units:camera",
+                 "worldToCamera, worldToNDC: pbrt-v4's convention, world = the observer's frame "
+                 "with the scene's axes and origin (m); exact for apparent positions, and for "
+                 "scene points at rest");
+  if (spectral) {
+    spec.attribute("spectralLayoutVersion", "1.0");
+    spec.attribute("emissiveUnits", "W.m^-2.sr^-1");
+    spec.attribute("relrad:units:spectral",
+                   "S0.<wavelength>nm: spectral radiance, W m^-2 sr^-1 nm^-1, at the observed "
+                   "wavelength (Fichet et al. 2021 layout, as pbrt-v4's spectral film)");
+  }
 }
 
 }  // namespace
@@ -41,7 +136,7 @@ bool is_image_path(const std::filesystem::path& file) {
   return ext == ".exr" || ext == ".png";
 }
 
-void write_exr(const std::filesystem::path& file, const RenderedImage& image,
+void write_exr(const std::filesystem::path& file, const RenderedImage& image, const Camera& camera,
                const ImageMetadata& metadata) {
   const size_t pixels = static_cast<size_t>(image.width) * image.height;
   const size_t extra = image.spectral_nm.size();
@@ -59,15 +154,9 @@ void write_exr(const std::filesystem::path& file, const RenderedImage& image,
   spec.channelnames = {"R", "G", "B", "X", "Y", "Z", "L"};
   for (double nm : image.spectral_nm) spec.channelnames.push_back(wavelength_channel(nm));
   spec.attribute("compression", "zip");
-  // OpenImageIO stamps EXR files with the current time (capDate) unless DateTime is given; a
-  // fixed one keeps the same render bitwise identical across runs (issue 7). "0000" would be
-  // rejected by readers: the Unix epoch it is.
-  spec.attribute("DateTime", "1970:01:01 00:00:00");
-  spec.attribute("relrad:units:RGB", "linear sRGB (D65), scaled so that luminance is in cd m^-2");
-  spec.attribute("relrad:units:XYZ", "CIE 1931 XYZ, Y = luminance in cd m^-2");
-  spec.attribute("relrad:units:L", "total radiance over all wavelengths, W m^-2 sr^-1");
-  if (extra) spec.attribute("relrad:units:spectral", "spectral radiance, W m^-2 sr^-1 nm^-1");
-  for (const auto& [name, value] : metadata) spec.attribute("relrad:" + name, value);
+  add_exr_attributes(spec, camera, extra > 0);
+  for (const auto& [name, value] : metadata)
+    if (!name.starts_with("observer:")) spec.attribute("relrad:" + name, value);
   write_pixels(file, spec, OIIO::TypeDesc::FLOAT, data.data());
 }
 
@@ -85,11 +174,11 @@ void write_png(const std::filesystem::path& file, const RenderedImage& image,
   write_pixels(file, spec, OIIO::TypeDesc::UINT8, data.data());
 }
 
-void write_image(const std::filesystem::path& file, const RenderedImage& image,
+void write_image(const std::filesystem::path& file, const RenderedImage& image, const Camera& camera,
                  const ToneSettings& settings, const ImageMetadata& metadata) {
   std::string ext = lower_extension(file);
   if (ext == ".exr")
-    write_exr(file, image, metadata);
+    write_exr(file, image, camera, metadata);
   else if (ext == ".png")
     write_png(file, image, settings, metadata);
   else

@@ -24,10 +24,12 @@
 #include <vtkSmartPointer.h>
 #include <vtkStringArray.h>
 #include <vtkTypeUInt64Array.h>
+#include <vtkUnsignedCharArray.h>
 
 #include "io/formats/solution/solution_file_detail.hpp"
 #include "io/formats/vtk/vtk_writer.hpp"
 #include "radiosity/cie.hpp"
+#include "view/tonemap.hpp"
 
 namespace relrad {
 
@@ -41,9 +43,16 @@ constexpr SolutionArrayUnit units_table[] = {
     {"emission", "cell", "W m^-2 nm^-1 (bin average of emitted exitance pi L_e)"},
     {"reflectance", "cell", "1 (bin average)"},
     {"luminance", "cell", "cd m^-2 (rest-frame luminance of the radiance B / pi)"},
+    {"reflected_luminance", "cell",
+     "cd m^-2 (rest-frame luminance of the reflected radiance only: lamps show the light they "
+     "reflect, so the walls' range fills the colour map)"},
     {"srgb", "cell",
      "cd m^-2 (rest-frame linear sRGB, D65, of the radiance B / pi; absolute: the Y it came from "
      "is luminance in cd m^-2)"},
+    {"display_srgb", "cell",
+     "8-bit sRGB display colour (R, G, B) of the radiance B / pi at display_exposure, clamp "
+     "curve: with Map Scalars off ParaView shows it as relrad view --exposure display_exposure "
+     "shows it at rest"},
     {"material", "cell", "index into the materials field"},
     {"surface", "cell", "index into the surface_names field"},
     {"patch", "cell",
@@ -54,6 +63,9 @@ constexpr SolutionArrayUnit units_table[] = {
     {"Points", "point", "m (scene frame)"},
     {"bin_edges_nm", "field", "nm"},
     {"max_beta", "field", "1 (speed / c)"},
+    {"display_exposure", "field",
+     "per cd m^-2 (puts the area-weighted log-average of luminance at 0.18, the rule of the "
+     "PNGs' automatic exposure)"},
     {"material_emission", "field", "W m^-2 sr^-1 nm^-1 (emitted spectral radiance, JSON)"},
     {"material_reflectance", "field", "1 (JSON)"},
     {"solver_emitted_w", "field", "W (summed over the bins)"},
@@ -143,9 +155,9 @@ void add_geometry(vtkPolyData* poly, const PatchMesh& mesh) {
 }
 
 /// Per-patch colour of the radiance B / pi in the rest frame: XYZ (Y in cd m^-2) from the exact
-/// emission spectrum plus the binned reflected part, integrated exactly against the piecewise-
+/// emission spectrum (if with_emission) plus the binned reflected part, integrated exactly against the piecewise-
 /// linear CIE tables (cie_cumulative) as a piecewise-constant spectrum.
-Eigen::MatrixXd patch_xyz(const Solution& s) {
+Eigen::MatrixXd patch_xyz(const Solution& s, bool with_emission) {
   const WavelengthGrid& grid = s.scene.grid;
   Eigen::Matrix3Xd weight(3, grid.bins());
   for (int b = 0; b < grid.bins(); ++b)
@@ -153,12 +165,41 @@ Eigen::MatrixXd patch_xyz(const Solution& s) {
                     (cie_cumulative(grid.upper_nm(b)) - cie_cumulative(grid.lower_nm(b)));
   std::vector<Eigen::Vector3d> emitted_xyz;
   for (const Material& m : s.scene.materials)
-    emitted_xyz.push_back(m.emission ? spectrum_xyz(*m.emission) : Eigen::Vector3d::Zero());
+    emitted_xyz.push_back(m.emission && with_emission ? spectrum_xyz(*m.emission)
+                                                      : Eigen::Vector3d::Zero());
   const Eigen::MatrixXd xyz = weight * s.reflected.cast<double>().transpose();
   Eigen::MatrixXd out(s.scene.mesh.face_count(), 3);
   for (int f = 0; f < s.scene.mesh.face_count(); ++f)
     out.row(f) = (xyz.col(f) + emitted_xyz[s.scene.mesh.material(f)]).transpose();
   return out;
+}
+
+/// The exposure (per cd m^-2) that puts the area-weighted log-average of the patches' luminance
+/// at 0.18: auto_exposure's rule (Reinhard et al. 2002) with patches for pixels; black patches
+/// are left out, and an all-black solution gives 1.
+double display_exposure(const Solution& s, const Eigen::MatrixXd& xyz) {
+  double log_sum = 0.0, area = 0.0;
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f) {
+    const double y = xyz(f, 1), a = s.scene.mesh.area(f);
+    if (!(y > 0.0 && std::isfinite(y) && a > 0.0)) continue;
+    log_sum += a * std::log(y);
+    area += a;
+  }
+  return area > 0.0 ? 0.18 / std::exp(log_sum / area) : 1.0;
+}
+
+/// display_srgb: 8-bit sRGB of each patch's XYZ at exposure through the clamp curve.
+vtkSmartPointer<vtkUnsignedCharArray> display_colours(const Eigen::MatrixXd& xyz, double exposure) {
+  ToneSettings tone;
+  tone.exposure = exposure;
+  auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  a->SetName("display_srgb");
+  a->SetNumberOfComponents(3);
+  a->SetNumberOfTuples(xyz.rows());
+  for (Eigen::Index f = 0; f < xyz.rows(); ++f)
+    a->SetTypedTuple(f, display_srgb(xyz.row(f).transpose(), tone).data());
+  for (int c = 0; c < 3; ++c) a->SetComponentName(c, std::string(1, "RGB"[c]).c_str());
+  return a;
 }
 
 void add_cell_data(vtkPolyData* poly, const Solution& s, const std::vector<std::string>& bins) {
@@ -180,12 +221,17 @@ void add_cell_data(vtkPolyData* poly, const Solution& s, const std::vector<std::
   }
   cd->AddArray(float_array("reflectance", rho, bins));
 
-  const Eigen::MatrixXd xyz = patch_xyz(s);
+  const Eigen::MatrixXd xyz = patch_xyz(s, true);
   cd->AddArray(float_array("luminance", xyz.col(1).cast<float>(), {}));
+  cd->AddArray(float_array("reflected_luminance", patch_xyz(s, false).col(1).cast<float>(), {}));
   Eigen::MatrixXf rgb(faces, 3);
   for (int f = 0; f < faces; ++f)
     rgb.row(f) = xyz_to_linear_srgb(xyz.row(f).transpose()).cast<float>().transpose();
   cd->AddArray(float_array("srgb", rgb, {"R", "G", "B"}));
+  cd->AddArray(display_colours(xyz, display_exposure(s, xyz)));
+  // What ParaView colours by when the file is opened: the lamps' emission would take the whole
+  // colour map (10,000 cd m^-2 against walls of 1-100), their reflection does not.
+  cd->SetActiveScalars("reflected_luminance");
 
   auto material = vtkSmartPointer<vtkIntArray>::New();
   auto surface = vtkSmartPointer<vtkIntArray>::New();
@@ -246,6 +292,7 @@ void add_scene_fields(vtkFieldData* fd, const Solution& s) {
   add_texts(fd, "content_checksum", {hex(checksum(s))});
   add_numbers(fd, "bin_edges_nm", s.scene.grid.edges_nm());
   add_number(fd, "max_beta", s.scene.max_beta);
+  add_number(fd, "display_exposure", display_exposure(s, patch_xyz(s, true)));
   std::vector<std::string> names, reflectance, emission;
   for (const Material& m : s.scene.materials) {
     names.push_back(m.name);
