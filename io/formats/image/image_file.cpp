@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 #include <Eigen/Core>
@@ -154,6 +155,13 @@ void write_exr(const std::filesystem::path& file, const RenderedImage& image, co
   spec.channelnames = {"R", "G", "B", "X", "Y", "Z", "L"};
   for (double nm : image.spectral_nm) spec.channelnames.push_back(wavelength_channel(nm));
   spec.attribute("compression", "zip");
+  // No capture date: OpenImageIO 2.4 stamps the current time as capDate unless DateTime is
+  // present, and writes DateTime only if it is a string. An int DateTime is present and
+  // skipped, so the same render gives the same bytes and no made-up (1970) date. Skipping it
+  // is reported on OpenImageIO's debug channel, which Debian's build leaves on: off unless the
+  // user asked for it (OPENIMAGEIO_DEBUG).
+  if (!std::getenv("OPENIMAGEIO_DEBUG")) OIIO::attribute("debug", 0);
+  spec.attribute("DateTime", 0);
   add_exr_attributes(spec, camera, extra > 0);
   for (const auto& [name, value] : metadata)
     if (!name.starts_with("observer:")) spec.attribute("relrad:" + name, value);

@@ -19,6 +19,7 @@
 
 #include "test_robust_support.hpp"
 #include "view/aberration.hpp"
+#include "view/tonemap.hpp"
 #include "view/lorentz.hpp"
 
 namespace relrad {
@@ -126,6 +127,27 @@ TEST_F(FlyCli, ViewFieldsMatchProbeAtPatchCentres) {
   }
   EXPECT_GT(probed, 2);
 
+  // Display colours: the PNG's exposure and curve applied to each patch's XYZ, as 8-bit sRGB.
+  ASSERT_EQ(cd["display_srgb"]["type"], "unsigned char");
+  EXPECT_EQ(cd["display_srgb"]["component_names"], json({"R", "G", "B"}));
+  EXPECT_EQ(cd["linear_srgb"]["component_names"], json({"R", "G", "B"}));
+  EXPECT_EQ(cd["xyz"]["component_names"], json({"X", "Y", "Z"}));
+  ToneSettings tone;
+  tone.exposure = f["field_data"]["tone_exposure"][0];
+  EXPECT_EQ(f["field_data"]["tone_curve"][0], "clamp");
+  EXPECT_GT(tone.exposure, 0.0);
+  for (size_t i = 0; i < cells; ++i) {
+    const auto& x = cd["xyz"]["values"][i];
+    const std::array<std::uint8_t, 3> expected =
+        display_srgb(Eigen::Vector3d(x[0].get<double>(), x[1].get<double>(), x[2].get<double>()), tone);
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(cd["display_srgb"]["values"][i][c], expected[c]) << i;
+  }
+  // The exposure is the PNG's (its relrad:exposure text, shortest round-trip form).
+  const CliRun png = shell("oiiotool --info -v " + (dir / "v.png").string());
+  EXPECT_NE(png.output.find("relrad:exposure: \"" + json(tone.exposure).dump() + " per cd m^-2\""),
+            std::string::npos) << png.output;
+  EXPECT_FALSE(f["field_data"].contains("TimeValue"));  // a single view has no proper time
+
   // Apparent mesh: back from camera axes (x right, y up, z = -forward) to S', every point lies
   // along the aberration of its scene-frame direction.
   const json a = read_vtk(dir / "a.vtp");
@@ -138,7 +160,12 @@ TEST_F(FlyCli, ViewFieldsMatchProbeAtPatchCentres) {
   const Aberration ab(Eigen::Vector3d(0.1, -0.05, 0.5));
   const auto& scene = a["point_data"]["scene_position"]["values"];
   ASSERT_EQ(scene.size(), a["points"].size());
-  ASSERT_EQ(a["point_data"]["srgb"]["type"], "unsigned char");
+  ASSERT_EQ(a["cell_data"]["display_srgb"]["type"], "unsigned char");
+  // Colours are cell data, as in the fields file; the same exposure as the fields file's.
+  for (const char* name : {"display_srgb", "linear_srgb", "xyz", "luminance", "doppler", "patch"})
+    ASSERT_EQ(a["cell_data"][name]["values"].size(), a["triangles"].size()) << name;
+  EXPECT_EQ(a["point_data"].size(), 1u);  // only scene_position
+  EXPECT_EQ(a["field_data"]["tone_exposure"], f["field_data"]["tone_exposure"]);
   for (size_t v = 0; v < scene.size(); v += 13) {
     const Eigen::Vector3d p = vec(a["points"][v]);
     const Eigen::Vector3d x = p.x() * right + p.y() * up - p.z() * forward;
@@ -172,6 +199,10 @@ TEST_F(FlyCli, FramesJsonFollowsTheUniformPath) {
   ASSERT_EQ(pvd["steps"].size(), 30u);
   EXPECT_EQ(pvd["steps"][29]["timestep"].get<double>(), log["frames"][29]["tau_s"].get<double>());
   EXPECT_GT(pvd["steps"][0]["cells"].get<int>(), 0);
+  // Each file carries its time too (TimeValue), for a file series opened without the .pvd.
+  for (int k : {0, 17, 29})
+    EXPECT_EQ(read_vtk(out / pvd["steps"][k]["file"].get<std::string>())["field_data"]["TimeValue"],
+              json({log["frames"][k]["tau_s"].get<double>()})) << k;
 }
 
 TEST_F(FlyCli, ShardsGiveBitwiseTheFilesOfOneRun) {

@@ -65,7 +65,7 @@ TEST_F(ViewCli, ExrHasChannelsAndMetadata) {
   ASSERT_EQ(view.exit_code, 0) << view.output;
   const CliRun header = run_command("exrheader " + file("x.exr"));
   ASSERT_EQ(header.exit_code, 0) << header.output;
-  for (const char* channel : {"R", "G", "B", "X", "Y", "Z", "L", "spectral.450nm", "spectral.550.5nm"})
+  for (const char* channel : {"R", "G", "B", "X", "Y", "Z", "L", "S0.450,000nm", "S0.550,500nm"})
     EXPECT_NE(header.output.find(std::string("  ") + channel + ", 32-bit floating-point"),
               std::string::npos) << channel << "\n" << header.output;
   EXPECT_NE(header.output.find("dataWindow (type box2i): (0 0) - (31 23)"), std::string::npos)
@@ -73,10 +73,10 @@ TEST_F(ViewCli, ExrHasChannelsAndMetadata) {
   const CliRun info = run_command("oiiotool --info -v " + file("x.exr"));
   ASSERT_EQ(info.exit_code, 0) << info.output;
   EXPECT_NE(info.output.find("32 x   24, 9 channel, float openexr"), std::string::npos) << info.output;
-  EXPECT_NE(info.output.find("channel list: R, G, B, X, Y, Z, L, spectral.450nm, spectral.550.5nm"),
+  EXPECT_NE(info.output.find("channel list: R, G, B, X, Y, Z, L, S0.450,000nm, S0.550,500nm"),
             std::string::npos) << info.output;
-  for (const char* attribute : {"relrad:observer:beta: \"0.5,0.2,0.0\"",
-                                "relrad:observer:position_m: \"0.1,0.0,0.0\"",
+  for (const char* attribute : {"relrad:beta: 0.5, 0.2, 0", "relrad:position_m: 0.1, 0, 0",
+                                "relrad:solution: \"solution.vtp\"", "spectralLayoutVersion: \"1.0\"",
                                 "relrad:mode: \"full\"", "relrad:units:XYZ", "cd m^-2",
                                 "relrad:units:L", "W m^-2 sr^-1", "relrad:units:spectral",
                                 "W m^-2 sr^-1 nm^-1", "relrad:solution"})

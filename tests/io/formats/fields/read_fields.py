@@ -4,7 +4,7 @@
 Reads a .vtp (fields or apparent mesh) or a .pvd collection with VTK's Python bindings
 (Debian's python3-vtk9, i.e. /usr/bin/python3: the readers ParaView uses) and prints one JSON
 object. For a .vtp: points (x, y, z each), triangles (point ids), every point and cell array in
-full (a list of tuples) and the field data. For a .pvd: the time steps and, per step, the
+full (a list of tuples, with its component names) and the field data. For a .pvd: the time steps and, per step, the
 number of cells of the dataset VTK loads for it. Exit code 1 if VTK reports an error.
 """
 import json
@@ -48,8 +48,10 @@ def read_vtp(name):
     for where, data in (("point_data", poly.GetPointData()), ("cell_data", poly.GetCellData())):
         for i in range(data.GetNumberOfArrays()):
             array = data.GetArray(i)
-            out[where][array.GetName()] = {"type": array.GetDataTypeAsString(),
-                                           "values": values(array)}
+            out[where][array.GetName()] = {
+                "type": array.GetDataTypeAsString(), "values": values(array),
+                "component_names": [array.GetComponentName(c) or ""
+                                    for c in range(array.GetNumberOfComponents())]}
     fd = poly.GetFieldData()
     for i in range(fd.GetNumberOfArrays()):
         array = fd.GetAbstractArray(i)

@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -11,7 +12,10 @@
 #include <memory>
 #include <string>
 
+#include <unistd.h>
+
 #include "io/formats/image/image_file.hpp"
+#include "radiosity/cie.hpp"
 
 namespace relrad {
 namespace {
@@ -96,6 +100,7 @@ TEST_F(ExrHeader, StandardAttributesAreTyped) {
   for (int i = 0; i < 8; ++i) EXPECT_EQ(c[i], srgb[i]) << i;
   EXPECT_EQ(s.get_float_attribute("whiteLuminance", -1.0f), 1.0f);
   EXPECT_FALSE(s.find_attribute("DateTime"));  // no capDate: the same render, the same bytes
+  EXPECT_FALSE(s.find_attribute("capDate"));
   const Camera camera(moving_camera());
   const OIIO::ParamValue* beta = s.find_attribute("relrad:beta");
   ASSERT_TRUE(beta);

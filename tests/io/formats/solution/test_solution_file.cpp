@@ -26,6 +26,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkCellArray.h>
 #include <vtkPoints.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -33,6 +34,7 @@
 #include "io/diagnostics.hpp"
 #include "io/formats/scene/scene_reader.hpp"
 #include "io/formats/solution/solution_file.hpp"
+#include "view/tonemap.hpp"
 #include "mesh/primitives.hpp"
 #include "radiosity/cie.hpp"
 #include "radiosity/solver.hpp"
@@ -409,6 +411,42 @@ TEST(SolutionFile, LuminanceUsesBinsForReflectedAndExactSpectrumForEmission) {
       EXPECT_NEAR(y[f], lamp, 1e-6 * lamp) << f;  // float rounding only
     else
       EXPECT_NEAR(y[f], flat, 1e-5 * flat) << f;
+  }
+
+  // reflected_luminance leaves the lamps' emission out: they reflect nothing here.
+  const std::vector<float> reflected = read_cell_floats(dir / "s.vtp", "reflected_luminance");
+  ASSERT_EQ(reflected.size(), y.size());
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f)
+    EXPECT_NEAR(reflected[f], s.scene.mesh.material(f) == 1 ? 0.0 : flat, 1e-5 * flat) << f;
+
+  // display_exposure puts the area-weighted log-average luminance at 0.18 (float luminances
+  // read back: relative 1e-6); display_srgb is each cell's colour at that exposure.
+  auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+  reader->SetFileName((dir / "s.vtp").c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  double log_sum = 0.0, area = 0.0;
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f) {
+    log_sum += s.scene.mesh.area(f) * std::log(y[f]);
+    area += s.scene.mesh.area(f);
+  }
+  const double exposure = poly->GetFieldData()->GetArray("display_exposure")->GetComponent(0, 0);
+  EXPECT_NEAR(exposure, 0.18 / std::exp(log_sum / area), 1e-6 * exposure);
+  vtkUnsignedCharArray* display =
+      vtkUnsignedCharArray::SafeDownCast(poly->GetCellData()->GetArray("display_srgb"));
+  ASSERT_TRUE(display);
+  ASSERT_EQ(display->GetNumberOfComponents(), 3);
+  EXPECT_STREQ(display->GetComponentName(0), "R");
+  EXPECT_STREQ(poly->GetCellData()->GetScalars()->GetName(), "reflected_luminance");
+  ToneSettings tone;
+  tone.exposure = exposure;
+  const std::vector<float> rgb = read_cell_floats(dir / "s.vtp", "srgb");
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f) {
+    const Eigen::Vector3d xyz =
+        linear_srgb_to_xyz(Eigen::Vector3d(rgb[3 * f], rgb[3 * f + 1], rgb[3 * f + 2]));
+    const std::array<std::uint8_t, 3> expected = display_srgb(xyz, tone);
+    for (int c = 0; c < 3; ++c)  // xyz from float srgb: one 8-bit level at most
+      EXPECT_NEAR(display->GetComponent(f, c), expected[c], 1.0) << f << " " << c;
   }
 }
 
