@@ -107,6 +107,7 @@ void add_exr_attributes(OIIO::ImageSpec& spec, const Camera& camera, bool spectr
   spec.attribute("relrad:speed", float(camera.aberration().speed()));
   spec.attribute("relrad:gamma", float(camera.aberration().gamma()));
   spec.attribute("relrad:time_s", float(s.time_s));
+  if (s.look_at_m) add_vector(spec, "relrad:look_at_m", *s.look_at_m);
   add_vector(spec, "relrad:forward", camera.forward());
   add_vector(spec, "relrad:up", camera.up());
   spec.attribute("relrad:vertical_fov_deg", float(s.vertical_fov_deg));
@@ -119,8 +120,8 @@ void add_exr_attributes(OIIO::ImageSpec& spec, const Camera& camera, bool spectr
   spec.attribute("relrad:units:L", "total radiance over all wavelengths, W m^-2 sr^-1");
   spec.attribute("relrad:units:camera",
                  "worldToCamera, worldToNDC: pbrt-v4's convention, world = the observer's frame "
-                 "with the scene's axes and origin (m); exact for apparent positions, and for "
-                 "scene points at rest");
+                 "with the scene's axes and origin (m): exact for scene points when beta = 0, "
+                 "and at any beta for apparent positions (the apparent mesh's, plus position_m)");
   if (spectral) {
     spec.attribute("spectralLayoutVersion", "1.0");
     spec.attribute("emissiveUnits", "W.m^-2.sr^-1");

@@ -22,8 +22,8 @@ using ImageMetadata = std::vector<std::pair<std::string, std::string>>;
 /// comma for the point>nm" (W m^-2 sr^-1 nm^-1), with spectralLayoutVersion and emissiveUnits.
 /// Standard attributes: chromaticities (sRGB, D65), whiteLuminance (1 cd m^-2),
 /// worldToCamera and worldToNDC (m44f, pbrt-v4's convention) of camera; typed relrad:
-/// attributes of the observer (position_m, beta, forward, up: v3f; speed, gamma, time_s,
-/// vertical_fov_deg: float; samples_per_pixel: int). metadata is written as relrad:<name>
+/// attributes of the observer (position_m, beta, look_at_m if given, forward, up: v3f; speed,
+/// gamma, time_s, vertical_fov_deg: float; samples_per_pixel: int). metadata is written as relrad:<name>
 /// strings, except its observer:* entries, which the typed attributes replace. No capture date,
 /// so the same render gives the same bytes. Written atomically.
 void write_exr(const std::filesystem::path& file, const RenderedImage& image, const Camera& camera,
