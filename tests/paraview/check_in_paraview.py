@@ -2,8 +2,9 @@
 
 Usage: pvbatch check_in_paraview.py RELRAD SCENE.json WORK_DIR
 
-Solves SCENE.json with RELRAD, renders views with it, then opens in ParaView the solution, a
-fields file, an apparent mesh and a fly-through's fields.pvd; colours each by `display_srgb`
+Solves SCENE.json with RELRAD, renders views with it, then opens in ParaView the solution (and
+checks it opens coloured by reflected_luminance, which the lamps do not dominate), a fields
+file, an apparent mesh and a fly-through's fields.pvd; colours each by `display_srgb`
 with Map Scalars off and ambient-only lighting (the README's recipe), puts ParaView's camera
 where relrad's was, saves screenshots and compares them with relrad's PNG of the same view.
 
@@ -125,6 +126,20 @@ def main():
             screenshot(solution, out("pv_solution.png"), position=[0.278, 0.273, -0.8],
                        focal_point=[0.278, 0.273, 0.2], view_up=[0, 1, 0], view_angle=39.3),
             read_png(out("solution_view.png")))
+
+    # The colouring ParaView picks on opening: reflected_luminance, whose range the lamp does
+    # not stretch to its own 10,000 cd m^-2 (the walls then span the colour map).
+    view = simple.CreateRenderView()
+    default = simple.Show(solution, view)
+    data = simple.servermanager.Fetch(solution).GetCellData()
+    reflected_max = data.GetArray("reflected_luminance").GetRange()[1]
+    luminance_max = data.GetArray("luminance").GetRange()[1]
+    check("solution opens coloured by reflected_luminance",
+          list(default.ColorArrayName) == ["CELLS", "reflected_luminance"]
+          and reflected_max < 0.2 * luminance_max,
+          "coloured by %s; reflected_luminance up to %.0f cd m^-2, luminance up to %.0f"
+          % (list(default.ColorArrayName), reflected_max, luminance_max))
+    simple.Delete(view)
 
     # 2. A fields file of the rest view (default exposure: the rest view's key).
     run(relrad, "view", out("solution.vtp"), *POSE, *size, "-o", out("rest.png"),
