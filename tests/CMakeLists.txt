@@ -28,6 +28,8 @@ relrad_test_suite(mesh relrad_mesh)
 relrad_test_suite(radiosity relrad_radiosity)
 relrad_test_suite(view relrad_view)
 relrad_test_suite(io relrad_io)
+# The EXR header tests read files back with OpenImageIO itself (relrad loads it as a module).
+target_link_libraries(test_io PRIVATE PkgConfig::OIIO)
 
 # Reference points and accuracy measures (tests/support), shared by bench_accuracy and the
 # accuracy tests in tests/accuracy.

@@ -72,28 +72,30 @@ int run_view(const ViewArgs& args) {
   tone.quantity = *parse_quantity(args.display.quantity);
   tone.curve = *parse_tone_curve(args.display.tone);
   auto metadata = observer_metadata(spec, shading);
-  metadata.emplace_back("solution", args.solution.string());
-  bool need_exposure = false;
+  metadata.emplace_back("solution", args.solution.filename().string());
+  bool need_exposure = !args.fields.empty() || !args.apparent_mesh.empty();
   for (const auto& out : args.outputs) need_exposure |= out.extension() != ".exr";
-  need_exposure |= !args.apparent_mesh.empty();
   if (need_exposure) tone.exposure = exposure_for(args, view, spec, shading, image, tone.quantity);
   // All outputs or none: each is finished as a temporary before any is renamed into place.
   OutputBatch batch;
   std::vector<std::filesystem::path> written;
   for (const auto& out : args.outputs) {
-    write_image(out, image, tone, metadata);
+    write_image(out, image, camera, tone, metadata);
     written.push_back(out);
   }
-  // One file at a time, so the bar names what is being made.
+  // One file at a time, so the bar names what is being made; both at the PNG's colour tone.
   const FieldMetadata field_metadata(metadata.begin(), metadata.end());
+  const ToneSettings file_tone = !args.fields.empty() || !args.apparent_mesh.empty()
+                                     ? colour_tone(tone, view, spec, shading)
+                                     : tone;
   if (!args.fields.empty()) {
     progress.update("fields", 0.0);
-    write_observer_files(view, camera, shading, tone, args.fields, {}, field_metadata);
+    write_observer_files(view, camera, shading, file_tone, args.fields, {}, field_metadata);
     written.push_back(args.fields);
   }
   if (!args.apparent_mesh.empty()) {
     progress.update("apparent mesh", 0.0);
-    write_observer_files(view, camera, shading, tone, {}, args.apparent_mesh, field_metadata,
+    write_observer_files(view, camera, shading, file_tone, {}, args.apparent_mesh, field_metadata,
                          args.apparent);
     written.push_back(args.apparent_mesh);
   }

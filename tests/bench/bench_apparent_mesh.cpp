@@ -84,7 +84,7 @@ void adaptive(const SceneView& view, const Shader& shader, const Camera& camera,
   const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera, options);
   const auto t1 = std::chrono::steady_clock::now();
   const auto file = std::filesystem::temp_directory_path() / "bench_apparent_mesh.vtp";
-  write_apparent_mesh(file, mesh, camera, ToneSettings{}, {});
+  write_apparent_mesh(file, mesh, camera, ToneSettings{}, FileTime{}, {});
   const auto t2 = std::chrono::steady_clock::now();
   std::printf("adaptive, %-22s bend <= %.4f deg: %9zu cells, %9zu points, %6.2f MB; build %.2f s, write %.2f s\n",
               label, limit_deg, mesh.triangles.size(), mesh.positions.size(),

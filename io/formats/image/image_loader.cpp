@@ -48,9 +48,9 @@ bool is_image_path(const std::filesystem::path& file) {
   return ext == ".exr" || ext == ".png";
 }
 
-void write_exr(const std::filesystem::path& file, const RenderedImage& image,
+void write_exr(const std::filesystem::path& file, const RenderedImage& image, const Camera& camera,
                const ImageMetadata& metadata) {
-  image_module().exr(file, image, metadata);
+  image_module().exr(file, image, camera, metadata);
 }
 
 void write_png(const std::filesystem::path& file, const RenderedImage& image,
@@ -58,9 +58,9 @@ void write_png(const std::filesystem::path& file, const RenderedImage& image,
   image_module().png(file, image, settings, metadata);
 }
 
-void write_image(const std::filesystem::path& file, const RenderedImage& image,
+void write_image(const std::filesystem::path& file, const RenderedImage& image, const Camera& camera,
                  const ToneSettings& settings, const ImageMetadata& metadata) {
-  image_module().image(file, image, settings, metadata);
+  image_module().image(file, image, camera, settings, metadata);
 }
 
 }  // namespace relrad
