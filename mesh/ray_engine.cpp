@@ -5,9 +5,11 @@
 
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "mesh/geometric_range.hpp"
 #include "mesh/patch_mesh.hpp"
 
 namespace relrad {
@@ -64,7 +66,23 @@ IgnoreContext make_context(std::span<const Ray> rays) {
   return ctx;
 }
 
+/// The last guard before Embree, which asserts on origins beyond float range (issue 13): every
+/// ray's origin within the geometric range, its direction finite and non-zero. A few compares
+/// per ray (no measurable cost in bench_rays); callers check with the file and place first.
+void check_ray(const Ray& ray) {
+  constexpr float limit = static_cast<float>(GeometricRange::max_coordinate_m);
+  const bool origin_ok = std::abs(ray.origin.x()) <= limit && std::abs(ray.origin.y()) <= limit &&
+                         std::abs(ray.origin.z()) <= limit;  // false for NaN
+  const float length = ray.direction.squaredNorm();
+  if (!origin_ok || !(length > 0.0f) || !std::isfinite(length) || std::isnan(ray.t_near) ||
+      std::isnan(ray.t_far))
+    throw std::invalid_argument("RayEngine: a ray outside the geometric range (origin within +-" +
+                                std::to_string(GeometricRange::max_coordinate_m) +
+                                " m, direction finite and non-zero)");
+}
+
 void fill_ray(RTCRay& r, const Ray& ray, unsigned id) {
+  check_ray(ray);
   r.org_x = ray.origin.x();
   r.org_y = ray.origin.y();
   r.org_z = ray.origin.z();
@@ -81,6 +99,7 @@ void fill_ray(RTCRay& r, const Ray& ray, unsigned id) {
 
 /// Lane of a 16-wide packet; lanes past count are inactive but hold a valid empty ray.
 void fill_lane(RTCRay16& r, int lane, const Ray& ray, unsigned id) {
+  check_ray(ray);
   r.org_x[lane] = ray.origin.x();
   r.org_y[lane] = ray.origin.y();
   r.org_z[lane] = ray.origin.z();
@@ -115,7 +134,11 @@ struct RayEngine::Impl {
   RTCScene scene = nullptr;
 };
 
-RayEngine::RayEngine(const PatchMesh& mesh) : m_impl(std::make_unique<Impl>()) {
+RayEngine::RayEngine(const PatchMesh& mesh, RayPrecision precision)
+    : m_impl(std::make_unique<Impl>()) {
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    if (const std::string why = point_range_problem(mesh.point(v)); !why.empty())
+      throw std::invalid_argument("RayEngine: vertex " + std::to_string(v) + ": " + why);
   m_impl->device = rtcNewDevice(nullptr);
   if (!m_impl->device)
     throw std::runtime_error("Embree: cannot create device (error " +
@@ -123,7 +146,9 @@ RayEngine::RayEngine(const PatchMesh& mesh) : m_impl(std::make_unique<Impl>()) {
   rtcSetDeviceErrorFunction(m_impl->device, throw_embree_error, nullptr);
   m_impl->scene = rtcNewScene(m_impl->device);
   rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
-  rtcSetSceneFlags(m_impl->scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  int flags = RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION;
+  if (precision == RayPrecision::Watertight) flags |= RTC_SCENE_FLAG_ROBUST;
+  rtcSetSceneFlags(m_impl->scene, static_cast<RTCSceneFlags>(flags));
   if (mesh.face_count() > 0) {
     RTCGeometry geometry = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vertices = static_cast<float*>(

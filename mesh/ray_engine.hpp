@@ -32,11 +32,20 @@ struct Hit {
   float v = 0.0f;
 };
 
+/// Watertight: Embree's robust mode (RTC_SCENE_FLAG_ROBUST: conservative traversal and a
+/// watertight triangle test), so a ray through an edge shared by two triangles hits one of
+/// them. Fast: Embree's default, which lets rays within ~1e-7 of a shared edge through both
+/// (issue 13); kept only to measure what watertightness costs (tests/bench/bench_rays).
+enum class RayPrecision { Watertight, Fast };
+
 /// An Embree BVH over a PatchMesh. Queries are const and thread-safe; batched queries use
-/// Embree's packet/stream interface. The PatchMesh must outlive the engine.
+/// Embree's packet/stream interface. The PatchMesh must outlive the engine. The mesh's vertices
+/// and every ray's origin and direction must be inside the geometric range
+/// (mesh/geometric_range.hpp; std::invalid_argument otherwise): Embree aborts on values beyond
+/// float range.
 class RayEngine {
  public:
-  explicit RayEngine(const PatchMesh& mesh);
+  explicit RayEngine(const PatchMesh& mesh, RayPrecision precision = RayPrecision::Watertight);
   ~RayEngine();
   RayEngine(const RayEngine&) = delete;
   RayEngine& operator=(const RayEngine&) = delete;

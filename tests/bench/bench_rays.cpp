@@ -1,7 +1,10 @@
 // Ray-casting throughput of RayEngine: 2M random rays against a ~100k-triangle closed mesh
 // (an inward icosphere, level 6: 81920 triangles), single-threaded and on 2 TBB threads, for
 // rtcIntersect1 (closest_hit), rtcOccluded1 (occluded) and the 16-wide packets
-// (rtcIntersect16 / rtcOccluded16 through the batched forms). Prints M rays/s. Run by hand.
+// (rtcIntersect16 / rtcOccluded16 through the batched forms), in the watertight mode relrad uses
+// and in Embree's fast mode, so the cost of watertightness shows. Then the leaks of both modes
+// on the issue-13 sphere (radius 1 m, 33,576 patches; tests/mesh/ray_leaks.hpp): rays at
+// shared edges, and rays aimed exactly at vertices. Prints M rays/s and leak counts. Run by hand.
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -15,6 +18,7 @@
 #include "mesh/patch_mesh.hpp"
 #include "mesh/primitives.hpp"
 #include "mesh/ray_engine.hpp"
+#include "../mesh/ray_leaks.hpp"
 
 namespace {
 
@@ -47,16 +51,9 @@ double rays_per_second(int threads, std::size_t count,
   const std::chrono::duration<double> seconds = std::chrono::steady_clock::now() - start;
   return count / seconds.count() / 1e6;
 }
-
-}  // namespace
-
-int main() {
-  std::vector<relrad::Surface> surfaces;
-  surfaces.push_back({"sphere", relrad::make_sphere({0, 0, 0}, 1.0, 0.018, true), 0, 0.0});
-  relrad::MeshingReport report;
-  const relrad::PatchMesh mesh = relrad::build_patch_mesh(surfaces, report);
-  const relrad::RayEngine engine(mesh);
-  const std::vector<Ray> rays = random_rays(2'000'000);
+void throughput(const relrad::PatchMesh& mesh, relrad::RayPrecision precision,
+                const std::vector<Ray>& rays) {
+  const relrad::RayEngine engine(mesh, precision);
   std::vector<Hit> hits(rays.size());
   std::vector<unsigned char> blocked(rays.size());
   const std::span<const Ray> all(rays);
@@ -66,8 +63,6 @@ int main() {
     ignoring[i].ignore0 = static_cast<int>(i % mesh.face_count());
     ignoring[i].ignore1 = static_cast<int>((7 * i) % mesh.face_count());
   }
-  std::printf("mesh: %d triangles; %zu rays\n", mesh.face_count(), rays.size());
-
   auto intersect1 = [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) hits[i] = engine.closest_hit(rays[i]);
   };
@@ -90,14 +85,50 @@ int main() {
       {"rtcIntersect16", intersect16},
       {"rtcOccluded16 ", occluded16},
       {"rtcOccluded16 + ignore filter", occluded16_ignore}};
+  std::printf("%s mode:\n", precision == relrad::RayPrecision::Watertight ? "watertight" : "fast");
   for (const auto& [name, work] : modes) {
     const double one = rays_per_second(1, rays.size(), work);
     const double two = rays_per_second(2, rays.size(), work);
-    std::printf("%s  1 thread: %6.2f M rays/s   2 threads: %6.2f M rays/s\n", name, one, two);
+    std::printf("  %s  1 thread: %6.2f M rays/s   2 threads: %6.2f M rays/s\n", name, one, two);
   }
   occluded16(0, rays.size());
+  intersect16(0, rays.size());
   std::size_t escaped = 0, occluded = 0;
   for (std::size_t i = 0; i < rays.size(); ++i) escaped += hits[i].face < 0, occluded += blocked[i];
-  std::printf("check: %zu of the segments end before the sphere, %zu reach it\n", escaped, occluded);
+  std::printf("  check: %zu of the segments end before the sphere, %zu reach it\n", escaped,
+              occluded);
+}
+
+relrad::PatchMesh mesh_of(relrad::TriMesh surface, int patch_count) {
+  std::vector<relrad::Surface> surfaces;
+  surfaces.push_back({"sphere", std::move(surface), 0, 0.0});
+  relrad::MeshingReport report;
+  relrad::MeshingOptions options;
+  options.patch_count = patch_count;
+  return relrad::build_patch_mesh(surfaces, report, options);
+}
+
+}  // namespace
+
+int main() {
+  const relrad::PatchMesh mesh = mesh_of(relrad::make_sphere({0, 0, 0}, 1.0, 0.018, true), 0);
+  const std::vector<Ray> rays = random_rays(2'000'000);
+  std::printf("mesh: %d triangles; %zu rays\n", mesh.face_count(), rays.size());
+  for (const auto precision : {relrad::RayPrecision::Watertight, relrad::RayPrecision::Fast})
+    throughput(mesh, precision, rays);
+
+  const relrad::PatchMesh sphere = mesh_of(relrad::make_sphere({0, 0, 0}, 1.0, 0.05, false), 33576);
+  std::printf("leaks on a %d-patch sphere (6 rays per sample, half aimed at edge points):\n",
+              sphere.face_count());
+  for (const auto precision : {relrad::RayPrecision::Watertight, relrad::RayPrecision::Fast}) {
+    const relrad::RayEngine engine(sphere, precision);
+    for (const double vertex_share : {0.0, 1.0}) {
+      const relrad::test::Leaks leaks =
+          relrad::test::count_leaks(sphere, engine, 4.0, 0.9, 500'000, vertex_share, 1);
+      std::printf("  %-10s aimed at %s: %s\n",
+                  precision == relrad::RayPrecision::Watertight ? "watertight" : "fast",
+                  vertex_share > 0 ? "vertices" : "edges   ", leaks.summary().c_str());
+    }
+  }
   return 0;
 }

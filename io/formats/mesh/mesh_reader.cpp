@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include <OpenMesh/Core/System/omstream.hh>
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -98,24 +99,22 @@ void drop_isolated_vertices(TriMesh& mesh) {
   mesh.release_vertex_status();
 }
 
-// Report non-finite points (the readers pass "nan" and "1e999" through as they parse them).
+// Report points outside the geometric range (non-finite ones included: the readers pass "nan"
+// and "1e999" through as they parse them), before any geometry is computed from them.
 bool check_points(const TriMesh& mesh, const std::string& part, const std::string& display_name,
                   Diagnostics& diagnostics) {
   int bad = 0;
   std::string example;
   for (const auto v : mesh.vertices()) {
     const auto& p = mesh.point(v);
-    if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) continue;
-    if (bad++ == 0) {
-      std::ostringstream out;
-      out << "(" << p[0] << ", " << p[1] << ", " << p[2] << ")";
-      example = out.str();
-    }
+    const std::string why = point_range_problem({p[0], p[1], p[2]});
+    if (why.empty()) continue;
+    if (bad++ == 0) example = "vertex " + std::to_string(v.idx() + 1) + ": " + why;
   }
   if (bad == 0) return true;
   diagnostics.error(display_name, "",
                     (part.empty() ? "" : "part \"" + part + "\": ") + std::to_string(bad) +
-                        " vertex(es) with non-finite coordinates, e.g. " + example);
+                        " vertex(es) outside the range relrad serves, e.g. " + example);
   return false;
 }
 
@@ -127,16 +126,20 @@ struct ObjText {
 };
 
 // OpenMesh skips a vertex whose coordinates do not parse ("nan", "inf"), which shifts every later
-// index; such lines are reported here, by line number.
-bool finite_vertex_line(const std::string& rest) {
+// index; such lines, and coordinates outside the geometric range, are reported here by line
+// number (the empty string when the line is fine).
+std::string vertex_line_problem(const std::string& rest) {
   std::istringstream fields(rest);
   std::string field;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (int i = 0; i < 3 && fields >> field; ++i) {
     char* end = nullptr;
-    const double x = std::strtod(field.c_str(), &end);
-    if (end == field.c_str() || !std::isfinite(x)) return false;
+    p[i] = std::strtod(field.c_str(), &end);
+    if (end == field.c_str() || !std::isfinite(p[i]))
+      return "vertex coordinates must be finite numbers, got \"" + rest + "\"";
   }
-  return true;
+  const std::string why = point_range_problem(p);
+  return why.empty() ? why : "vertex " + why;
 }
 
 // OpenMesh 9 (Debian builds keep assertions) aborts on a face corner without a vertex index
@@ -159,9 +162,9 @@ ObjText split_obj(std::istream& in, const std::string& display_name, Diagnostics
   std::string line, current = "default", rest;
   for (int number = 1; std::getline(in, line); ++number) {
     const std::string key = first_token(line, &rest);
-    if (key == "v" && !finite_vertex_line(rest))
-      diagnostics.error(display_name, std::to_string(number),
-                        "vertex coordinates must be finite numbers, got \"" + rest + "\"");
+    if (key == "v")
+      if (const std::string why = vertex_line_problem(rest); !why.empty())
+        diagnostics.error(display_name, std::to_string(number), why);
     if (key == "o" || key == "g") {
       current = rest.empty() ? "default" : rest;
       continue;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/formats/scene/scene_reader_detail.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -35,6 +36,8 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   if (m_checker.diagnostics().has_errors()) return;
   std::vector<Surface> surfaces = make_surfaces(meshing);
   if (m_checker.diagnostics().has_errors()) return;
+  check_mesh_range(surfaces);
+  if (m_checker.diagnostics().has_errors()) return;
   try {
     scene.mesh = build_patch_mesh(std::move(surfaces), scene.meshing, meshing.options);
   } catch (const std::exception& e) {
@@ -43,6 +46,38 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   }
   for (const std::string& w : scene.meshing.warnings) m_checker.warning("", "meshing: " + w);
   if (scene.mesh.face_count() == 0) m_checker.error("/shapes", "meshing produced no patches");
+  else check_patch_range(scene.mesh);
+}
+
+// Before meshing (OpenMesh, CGAL): the scene at least min_extent_m across and every surface at
+// least min_edge_fraction of the scene's scale (smaller ones collapse in single precision, and
+// OpenMesh's clean-up aborts on meshes of 1e-200 m). Points were checked as they were read.
+void SceneReader::check_mesh_range(const std::vector<Surface>& surfaces) {
+  std::vector<Eigen::AlignedBox3d> bounds;
+  Eigen::AlignedBox3d scene;
+  for (const Surface& s : surfaces) {
+    bounds.push_back(mesh_bounds(s.mesh));
+    if (!bounds.back().isEmpty()) scene.extend(bounds.back());
+  }
+  if (const std::string why = scene_range_problem(scene); !why.empty()) {
+    m_checker.error("/shapes", why + " (" + GeometricRange::describe() + ")");
+    return;
+  }
+  const double scale = range_scale_m(scene);
+  for (std::size_t i = 0; i < surfaces.size(); ++i)
+    if (const std::string why = surface_range_problem(bounds[i], scale); !why.empty())
+      m_checker.error(m_pending[i].pointer, "surface \"" + m_pending[i].name + "\": " + why);
+}
+
+// After meshing: what the solver and Embree will see (areas, normals, edges, all finite).
+void SceneReader::check_patch_range(const PatchMesh& mesh) {
+  for (const MeshRangeProblem& p : patch_mesh_range_problems(mesh)) {
+    if (p.surface < 0 || p.surface >= static_cast<int>(m_pending.size()))
+      m_checker.error("/shapes", "the meshed scene: " + p.message);
+    else
+      m_checker.error(m_pending[p.surface].pointer,
+                      "surface \"" + m_pending[p.surface].name + "\" as meshed: " + p.message);
+  }
 }
 
 void SceneReader::read_version(const JsonNode& root) {
@@ -184,6 +219,7 @@ std::vector<Surface> SceneReader::make_surfaces(const MeshingChoice& meshing) {
     surface.target_edge_m = p.patch_size_m > 0 ? p.patch_size_m : (by_count ? 0.0 : common_edge);
     surface.mesh = p.make(edge / stretch);
     transform_mesh(surface.mesh, p.transform);
+    transformed_in_range(p, surface.mesh);
     surfaces.push_back(std::move(surface));
   }
   return surfaces;

@@ -27,6 +27,7 @@ struct PendingSurface {
   double patch_size_m = 0.0;  // this shape's own target edge, 0 if none
   double area_m2 = 0.0;       // in the scene frame (an estimate for curved shapes)
   Transform transform = Transform::Identity();
+  bool has_transform = false;  // the shape has a "transform" key (for error places)
   std::function<TriMesh(double edge_in_shape_frame)> make;
 };
 
@@ -57,6 +58,12 @@ class SceneReader {
   std::optional<PendingSurface> read_primitive(const JsonNode& shape, const std::string& type,
                                                PendingSurface common);
   Transform read_transform(const JsonNode& shape);
+  bool in_range(const JsonNode& shape, const char* key,
+                const std::optional<std::array<double, 3>>& value);
+  bool in_range(const JsonNode& shape, const char* key, std::optional<double> size);
+  bool transformed_in_range(const PendingSurface& s, const TriMesh& mesh);
+  void check_mesh_range(const std::vector<Surface>& surfaces);
+  void check_patch_range(const PatchMesh& mesh);
   std::optional<int> material_ref(const JsonNode& node);
   std::vector<Surface> make_surfaces(const MeshingChoice& meshing);
   void check_patch_estimate(const MeshingChoice& meshing);

@@ -7,6 +7,7 @@
 
 #include "io/formats/mesh/mesh_reader.hpp"
 #include "io/formats/scene/scene_reader_detail.hpp"
+#include "mesh/geometric_range.hpp"
 #include "mesh/mesh_cleanup.hpp"
 
 namespace relrad::detail {
@@ -18,6 +19,34 @@ using Eigen::Vector3d;
 Vector3d to_vector(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
 }  // namespace
+
+// A point or size given in the file (corner, u, v, min, max, center, radius, translate),
+// checked against the geometric range before anything is computed from it.
+bool SceneReader::in_range(const JsonNode& shape, const char* key,
+                           const std::optional<std::array<double, 3>>& value) {
+  if (!value) return false;
+  const std::string why = point_range_problem(to_vector(*value));
+  if (why.empty()) return true;
+  m_checker.error(pointer_append(shape.pointer, key), why);
+  return false;
+}
+
+bool SceneReader::in_range(const JsonNode& shape, const char* key, std::optional<double> size) {
+  return in_range(shape, key, size ? std::optional(std::array{*size, 0.0, 0.0}) : std::nullopt);
+}
+
+// The shape as made and transformed (in the scene frame): every vertex in range. Reported at
+// the transform when there is one (its product made the value), else at the shape.
+bool SceneReader::transformed_in_range(const PendingSurface& s, const TriMesh& mesh) {
+  const Eigen::AlignedBox3d box = mesh_bounds(mesh);
+  if (box.isEmpty()) return true;
+  std::string why = point_range_problem(box.min());
+  if (why.empty()) why = point_range_problem(box.max());
+  if (why.empty()) return true;
+  m_checker.error(s.has_transform ? pointer_append(s.pointer, "transform") : s.pointer,
+                  "the shape in the scene frame has a vertex with " + why);
+  return false;
+}
 
 void SceneReader::read_shapes(const JsonNode& root) {
   const auto node = m_checker.member(root, "shapes", true);
@@ -56,6 +85,7 @@ void SceneReader::read_shape(const JsonNode& shape) {
   common.pointer = shape.pointer;
   common.patch_size_m = m_checker.number(shape, "patch_size", false, positive()).value_or(0.0);
   common.transform = read_transform(shape);
+  common.has_transform = shape->contains("transform");
   if (*type == "mesh") return read_mesh_shape(shape, common);
   const auto material = m_checker.member(shape, "material", true);
   auto surface = read_primitive(shape, *type, common);
@@ -71,7 +101,8 @@ Transform SceneReader::read_transform(const JsonNode& shape) {
   const auto node = m_checker.member(shape, "transform", false);
   if (!node || !m_checker.expect_object(*node)) return t;
   m_checker.check_keys(*node, {"scale", "rotate", "translate"});
-  if (const auto translate = m_checker.vec3(*node, "translate", false))
+  if (const auto translate = m_checker.vec3(*node, "translate", false);
+      in_range(*node, "translate", translate))
     t.translate(to_vector(*translate));
   if (const auto rotate = m_checker.member(*node, "rotate", false);
       rotate && m_checker.expect_object(*rotate)) {
@@ -106,7 +137,8 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
   if (type == "rectangle") {
     const auto c = m_checker.vec3(shape, "corner", true);
     const auto u = m_checker.vec3(shape, "u", true), v = m_checker.vec3(shape, "v", true);
-    if (!c || !u || !v) return std::nullopt;
+    if (!(in_range(shape, "corner", c) & in_range(shape, "u", u) & in_range(shape, "v", v)))
+      return std::nullopt;
     const Vector3d corner = to_vector(*c), uu = to_vector(*u), vv = to_vector(*v);
     s.area_m2 = uu.cross(vv).norm() * area_factor;
     if (!(s.area_m2 > 0.0)) {
@@ -117,7 +149,7 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
   } else if (type == "box") {
     const auto lo = m_checker.vec3(shape, "min", true), hi = m_checker.vec3(shape, "max", true);
     const bool inward = m_checker.boolean(shape, "inward", false).value_or(false);
-    if (!lo || !hi) return std::nullopt;
+    if (!(in_range(shape, "min", lo) & in_range(shape, "max", hi))) return std::nullopt;
     const Vector3d a = to_vector(*lo), b = to_vector(*hi), d = b - a;
     if (!(d.minCoeff() > 0.0)) {
       m_checker.error(pointer_append(shape.pointer, "max"), "must exceed \"min\" in x, y and z");
@@ -129,7 +161,7 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
     const auto c = m_checker.vec3(shape, "center", true);
     const auto r = m_checker.number(shape, "radius", true, positive());
     const bool inward = m_checker.boolean(shape, "inward", false).value_or(false);
-    if (!c || !r) return std::nullopt;
+    if (!(in_range(shape, "center", c) & in_range(shape, "radius", r))) return std::nullopt;
     const Vector3d center = to_vector(*c);
     s.area_m2 = 4.0 * std::numbers::pi * *r * *r * area_factor;
     s.make = [=, radius = *r](double edge) { return make_sphere(center, radius, edge, inward); };
@@ -141,7 +173,7 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
       m_checker.error(pointer_append(shape.pointer, "normal"), "must not be the zero vector");
       return std::nullopt;
     }
-    if (!c || !n || !r) return std::nullopt;
+    if (!(in_range(shape, "center", c) & in_range(shape, "radius", r)) || !n) return std::nullopt;
     const Vector3d center = to_vector(*c), normal = to_vector(*n).normalized();
     s.area_m2 = std::numbers::pi * *r * *r * area_factor;
     s.make = [=, radius = *r](double edge) { return make_disk(center, normal, radius, edge); };
@@ -214,6 +246,7 @@ void SceneReader::read_mesh_shape(const JsonNode& shape, const PendingSurface& c
     s.name = common.name + (part.name.empty() ? "" : ":" + part.name);
     s.material = *material;
     transform_mesh(part.mesh, s.transform);
+    if (!transformed_in_range(s, part.mesh)) continue;
     s.transform = Transform::Identity();
     s.area_m2 = mesh_area(part.mesh);
     s.make = [mesh = std::move(part.mesh)](double) { return mesh; };
