@@ -47,8 +47,10 @@ std::string GeometricRange::describe() {
 
 std::string point_range_problem(const Eigen::Vector3d& p) {
   static const char* axis[] = {"x", "y", "z"};
+  if (!p.allFinite())
+    return "the point (" + number(p[0]) + ", " + number(p[1]) + ", " + number(p[2]) +
+           ") m is not finite";
   for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(p[k])) return std::string(axis[k]) + " = " + number(p[k]) + " is not finite";
     if (std::abs(p[k]) > GeometricRange::max_coordinate_m)
       return std::string(axis[k]) + " = " + number(p[k]) + " m is beyond the +-" +
              number(GeometricRange::max_coordinate_m) +

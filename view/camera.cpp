@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "mesh/geometric_range.hpp"
+
 namespace relrad {
 
 namespace {
@@ -17,6 +19,12 @@ const CameraSpec& validated(const CameraSpec& spec) {
   if (spec.width < 1 || spec.height < 1) throw std::invalid_argument("Camera: empty film");
   if (spec.samples_per_pixel < 1) throw std::invalid_argument("Camera: samples_per_pixel < 1");
   if (!(spec.beta.squaredNorm() < 1.0)) throw std::invalid_argument("Camera: |beta| >= 1");
+  // Rays start at the position (Embree, single precision): the geometric range's last guard.
+  if (const std::string why = point_range_problem(spec.position_m); !why.empty())
+    throw std::invalid_argument("Camera: position " + why);
+  if (spec.look_at_m)
+    if (const std::string why = point_range_problem(*spec.look_at_m); !why.empty())
+      throw std::invalid_argument("Camera: look_at_m " + why);
   return spec;
 }
 

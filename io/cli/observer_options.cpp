@@ -9,6 +9,7 @@
 
 #include "io/diagnostics.hpp"
 #include "io/guards/resource_guard.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -67,10 +68,17 @@ void apply_observer_file(const std::filesystem::path& file, CameraSpec& spec) {
     for (const char* k : known) ok = ok || key == k;
     if (!ok) d.error(name, "/" + key, "unknown key \"" + key + "\"");
   }
-  vec("position", spec.position_m);
+  // Points (m) must be inside the geometric range: rays start there (Embree, single precision).
+  auto point = [&](const char* key, Eigen::Vector3d& out) {
+    if (!vec(key, out)) return false;
+    const std::string why = point_range_problem(out);
+    if (!why.empty()) d.error(name, std::string("/") + key, why);
+    return why.empty();
+  };
+  point("position", spec.position_m);
   vec("beta", spec.beta);
   Eigen::Vector3d target;
-  if (vec("look_at", target)) spec.look_at_m = target;
+  if (point("look_at", target)) spec.look_at_m = target;
   vec("forward", spec.forward);
   vec("up", spec.up);
   if (j.contains("fov_deg")) {
@@ -109,6 +117,13 @@ Eigen::Vector3d vector_option(const std::vector<double>& v, const std::string& o
   return {v[0], v[1], v[2]};
 }
 
+Eigen::Vector3d point_option(const std::vector<double>& v, const std::string& option) {
+  const Eigen::Vector3d p = vector_option(v, option);
+  if (const std::string why = point_range_problem(p); !why.empty())
+    throw CLI::ValidationError(option, why);
+  return p;
+}
+
 void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
   app.add_option("--observer", a.observer_file, "Observer JSON file (options below override it)");
   app.add_option("--position", a.position, "Observer position x,y,z in the scene frame, m")->delimiter(',');
@@ -128,9 +143,9 @@ void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
 CameraSpec observer_spec(const ObserverArgs& a) {
   CameraSpec spec;
   if (!a.observer_file.empty()) apply_observer_file(a.observer_file, spec);
-  if (!a.position.empty()) spec.position_m = vector_option(a.position, "--position");
+  if (!a.position.empty()) spec.position_m = point_option(a.position, "--position");
   if (!a.beta.empty()) spec.beta = vector_option(a.beta, "--beta");
-  if (!a.look_at.empty()) spec.look_at_m = vector_option(a.look_at, "--look-at");
+  if (!a.look_at.empty()) spec.look_at_m = point_option(a.look_at, "--look-at");
   if (!a.forward.empty()) {
     spec.forward = vector_option(a.forward, "--forward");
     spec.look_at_m.reset();

@@ -33,6 +33,9 @@ struct ObserverArgs {
 /// not three numbers, or not finite.
 Eigen::Vector3d vector_option(const std::vector<double>& values, const std::string& option);
 
+/// A point option (m): vector_option, and inside the geometric range (mesh/geometric_range.hpp).
+Eigen::Vector3d point_option(const std::vector<double>& values, const std::string& option);
+
 /// --position, --beta, --look-at, --forward, --up, --fov, --size, --spp, --seed, --observer,
 /// --threads.
 void add_observer_options(CLI::App& app, ObserverArgs& args, bool camera_options = true);

@@ -28,7 +28,7 @@ struct ProbeArgs {
 Eigen::Vector3d probe_direction(const ProbeArgs& args, const CameraSpec& spec,
                                 const Aberration& aberration) {
   if (!args.look_at.empty()) {
-    const Eigen::Vector3d to_point = vector_option(args.look_at, "--look-at") - spec.position_m;
+    const Eigen::Vector3d to_point = point_option(args.look_at, "--look-at") - spec.position_m;
     if (!(to_point.norm() > 0.0))
       throw CLI::ValidationError("--look-at", "must differ from the observer's position");
     return aberration.view_to_observer(to_point.normalized());
@@ -36,8 +36,9 @@ Eigen::Vector3d probe_direction(const ProbeArgs& args, const CameraSpec& spec,
   if (args.direction.empty())
     throw CLI::ValidationError("--direction", "give --direction dx,dy,dz or --look-at x,y,z");
   const Eigen::Vector3d d = vector_option(args.direction, "--direction");
-  if (!(d.norm() > 0.0)) throw CLI::ValidationError("--direction", "must be non-zero");
-  return d.normalized();
+  // stableNorm: 1e300,1e300,0 is a direction too (its plain norm overflows to infinity).
+  if (!(d.stableNorm() > 0.0)) throw CLI::ValidationError("--direction", "must be non-zero");
+  return d.stableNormalized();
 }
 
 nlohmann::json to_json(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }

@@ -1,6 +1,7 @@
 #include "io/formats/path/path_file.hpp"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -8,6 +9,7 @@
 
 #include "io/diagnostics.hpp"
 #include "io/formats/json/json_checks.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -51,13 +53,13 @@ class PathReader {
     }
   }
 
-  std::optional<Worldline> read_worldline(const JsonNode& w) const {
+  std::optional<Worldline> read_worldline(const JsonNode& w) {
     if (!m_check.expect_object(w)) return std::nullopt;
     auto type = m_check.choice(w, "type", true, {"uniform", "hyperbolic", "keyframes"});
     if (!type) return std::nullopt;
     if (*type == "keyframes") return read_keyframes(w);
     Event start;
-    if (auto x = m_check.vec3(w, "start_m", true)) start.x_m = to_vector(*x);
+    if (auto x = point(w, "start_m", true)) start.x_m = to_vector(*x);
     start.t_s = m_check.number(w, "start_time_s", false).value_or(0.0);
     if (*type == "uniform") {
       m_check.check_keys(w, {"type", "start_m", "start_time_s", "beta"});
@@ -73,6 +75,9 @@ class PathReader {
     auto b0 = m_check.number(w, "initial_beta", false, between(-1.0, 1.0, false));
     if (b0 && !(*b0 > -1.0)) m_check.error(w.pointer + "/initial_beta", "must be in (-1, 1)");
     if (!direction || !a || m_check.diagnostics().has_errors()) return std::nullopt;
+    // Moving backwards first (initial_beta < 0), it turns at rapidity 0: its farthest point back.
+    const double phi0 = std::atanh(b0.value_or(0.0));
+    if (phi0 < 0.0) m_turn_tau_s = -phi0 * speed_of_light / *a;
     return build(w.pointer + "/direction", [&] {
       return Worldline::hyperbolic(start, to_vector(*direction), *a, b0.value_or(0.0));
     });
@@ -92,7 +97,7 @@ class PathReader {
       if (!m_check.expect_object(key)) continue;
       m_check.check_keys(key, {"time_s", "position_m"});
       auto t = m_check.number(key, "time_s", true);
-      auto x = m_check.vec3(key, "position_m", true);
+      auto x = point(key, "position_m", true);
       if (t && x) keys.push_back(Event{*t, to_vector(*x)});
     }
     if (keys.size() != (*list)->size()) return std::nullopt;
@@ -123,7 +128,7 @@ class PathReader {
     if (auto f = m_check.vec3(c, "forward", o.mode == CameraOrientation::Mode::Fixed))
       o.forward = to_vector(*f);
     if (auto u = m_check.vec3(c, "up", false)) o.up = to_vector(*u);
-    if (auto p = m_check.vec3(c, "look_at_m", o.mode == CameraOrientation::Mode::LookAt))
+    if (auto p = point(c, "look_at_m", o.mode == CameraOrientation::Mode::LookAt))
       o.look_at_m = to_vector(*p);
     if (!(o.forward.norm() > 0.0)) m_check.error(c.pointer + "/forward", "must not be zero");
     if (!(o.up.norm() > 0.0))
@@ -153,14 +158,52 @@ class PathReader {
     }
     const double end = proper ? w.end_proper_time_s() : w.end_time_s() - w.start().t_s;
     path.schedule.duration_s = duration.value_or(end);
-    if (path.schedule.duration_s > end * (1.0 + 1e-12))
+    if (path.schedule.duration_s > end * (1.0 + 1e-12)) {
       m_check.error(m_frames_pointer + "/duration_s",
                     "runs past the last keyframe: the path lasts " + format_number(end) + " s of " +
                         (proper ? "proper" : "scene") + " time");
+      return;
+    }
+    check_reach(path);
+  }
+
+  /// Every point of the worldline the frames use must be inside the geometric range (rays start
+  /// there): the start, the end and, moving backwards first, the turning point (uniform and
+  /// hyperbolic motion go along one line, so these are its extremes; keyframe positions were
+  /// checked as read, and the path is straight between them).
+  void check_reach(const FlyPath& path) const {
+    const Worldline& w = path.worldline;
+    const bool proper = path.schedule.step == FrameSchedule::Step::ProperTime;
+    const double d = path.schedule.duration_s;
+    std::vector<std::pair<WorldlineState, std::string>> states = {
+        {proper ? w.at_proper_time(d) : w.at_scene_time(w.start().t_s + d),
+         m_frames_pointer + "/duration_s"}};
+    if (m_turn_tau_s) {
+      const WorldlineState turn = w.at_proper_time(*m_turn_tau_s);
+      if (proper ? *m_turn_tau_s <= d : turn.t_s <= w.start().t_s + d)
+        states.emplace_back(turn, m_frames_pointer + "/duration_s");
+    }
+    for (const auto& [state, pointer] : states)
+      if (const std::string why = point_range_problem(state.position_m); !why.empty())
+        m_check.error(pointer, "the observer gets to where " + why + " (at scene time " +
+                                   format_number(state.t_s) + " s)");
+  }
+
+  /// A vec3 key holding a point (m): also inside the geometric range.
+  std::optional<std::array<double, 3>> point(const JsonNode& object, const char* key,
+                                            bool required) const {
+    auto p = m_check.vec3(object, key, required);
+    if (!p) return p;
+    if (const std::string why = point_range_problem(to_vector(*p)); !why.empty()) {
+      m_check.error(pointer_append(object.pointer, key), why);
+      return std::nullopt;
+    }
+    return p;
   }
 
   const JsonChecker& m_check;
   std::string m_frames_pointer = "/frames";
+  std::optional<double> m_turn_tau_s;  // hyperbolic, initial_beta < 0: proper time of the turn
 };
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "io/diagnostics.hpp"
 #include "io/formats/solution/solution_file.hpp"
 #include "io/formats/solution/solution_file_detail.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -247,10 +248,13 @@ void SolutionReader::read_mesh(Scene& scene) {
   const vtkIdType vertices = points ? points->GetNumberOfPoints() : 0;
   if (points && !vtkDoubleArray::SafeDownCast(points->GetData()))
     error("points", "not double precision");
+  bool reported = false;  // the first point outside the geometric range (Embree would abort)
   for (vtkIdType v = 0; v < vertices; ++v) {
     double p[3];
     points->GetPoint(v, p);
     m_xyz.insert(m_xyz.end(), p, p + 3);
+    const std::string why = reported ? "" : point_range_problem({p[0], p[1], p[2]});
+    if (!why.empty()) error("points", "point " + std::to_string(v) + ": " + why), reported = true;
   }
   if (m_poly->GetNumberOfVerts() + m_poly->GetNumberOfLines() + m_poly->GetNumberOfStrips() > 0)
     error("cells", "only triangles (Polys) are expected");
@@ -385,6 +389,10 @@ Solution SolutionReader::read() {
   if (detail::hex(actual) != checksum)
     detail::fail_input(m_file, "corrupted: its contents do not match the checksum stored when it was written");
   s.scene.mesh = rebuild_mesh(m_file, m_xyz, m_face_ids, surface_names);
+  // Areas, normals and edges as the solve checked them: NaN or Inf here is a damaged file.
+  for (const MeshRangeProblem& p : patch_mesh_range_problems(s.scene.mesh))
+    error("cells", p.message);
+  throw_if_errors();
   read_patches(s.scene.mesh);
   return s;
 }
