@@ -7,6 +7,7 @@
 
 #include "io/cli/cli.hpp"
 #include "io/diagnostics.hpp"
+#include "io/guards/resource_guard.hpp"
 #include "io/formats/scene/scene_reader.hpp"
 #include "radiosity/cie.hpp"
 
@@ -72,7 +73,11 @@ CommandAction add_check_command(CLI::App& app) {
   app.add_option("scene", *file, "Scene description (JSON)")->required();
   return [file]() {
     Diagnostics diagnostics;
-    const Scene scene = load_scene(*file, diagnostics);  // InputError: printed by run_cli
+    SceneLimits limits;
+    limits.before_meshing = [&file](double patches, int) {
+      check_memory("meshing " + *file, meshing_memory(patches));
+    };
+    const Scene scene = load_scene(*file, diagnostics, limits);  // InputError: printed by run_cli
     print_summary(scene, std::cout);
     std::cout << "OK: the scene is valid\n";
     return exit_ok;

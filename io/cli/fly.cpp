@@ -328,6 +328,7 @@ int run_fly(const FlyArgs& a) {
     const SceneView view(solution);
     Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),
                  {}, {}, fingerprint};
+    check_render_memory(seq.base, seq.shading);
     seq.tone.quantity = *parse_quantity(a.display.quantity);
     seq.tone.curve = *parse_tone_curve(a.display.tone);
     seq.tone.exposure =

@@ -165,9 +165,6 @@ CameraSpec observer_spec(const ObserverArgs& a) {
     throw CLI::ValidationError("--fov", "must be in (0, 180) degrees");
   if (spec.samples_per_pixel < 1 || spec.samples_per_pixel > 65536)
     throw CLI::ValidationError("--spp", "must be in 1..65536");
-  check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                   " pixels",
-               image_memory(spec.width, spec.height, 0));
   if (a.threads > 0) {
     // One limit for the whole run (render, exposure pass, frames); replaced if called again.
     static std::optional<tbb::global_control> limit;
@@ -175,6 +172,14 @@ CameraSpec observer_spec(const ObserverArgs& a) {
     limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   }
   return spec;
+}
+
+void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading) {
+  const double channels = static_cast<double>(shading.spectral_nm.size());
+  check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                   " pixels with " + std::to_string(shading.spectral_nm.size()) +
+                   " spectral channels",
+               image_memory(spec.width, spec.height, channels));
 }
 
 void add_shading_options(CLI::App& app, ShadingArgs& a) {

@@ -59,6 +59,11 @@ struct ShadingArgs {
 void add_shading_options(CLI::App& app, ShadingArgs& args);
 ShadingOptions shading_options(const ShadingArgs& args);
 
+/// Refuses (ResourceError) a render whose image buffers, with one float per pixel for each
+/// spectral channel (--wavelengths), do not fit the memory left (io/guards/resource_guard).
+/// Called once the solution is read, so the process's baseline includes it.
+void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading);
+
 /// PNG display options: --quantity, --tone, --exposure (absent: automatic, by default from the
 /// same view at beta = 0; `view --auto-exposure self` takes it from the image itself).
 struct DisplayArgs {

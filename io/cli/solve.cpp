@@ -60,7 +60,17 @@ int run_solve(const SolveArgs& args) {
   check_output_path(args.output, inputs);
   check_output_writable(args.output);  // now, not after hours of solving
   Diagnostics diagnostics;
-  Scene scene = load_scene(args.scene, diagnostics);
+  SceneLimits limits;
+  // Before meshing, from the patches the scene asks for (a 10M-patch scene is refused at once,
+  // not after minutes of meshing); vertices about 0.6 x patches (closed meshes have half as
+  // many, crease splits add some).
+  limits.before_meshing = [&args](double patches, int bins) {
+    std::vector<MemoryItem> items = meshing_memory(patches);
+    for (MemoryItem& item : solve_memory(patches, 0.6 * patches, bins, args.solver.refine_epsilon))
+      items.push_back(std::move(item));
+    check_memory("solving " + args.scene.string(), items);
+  };
+  Scene scene = load_scene(args.scene, diagnostics, limits);
   if (!args.quiet) diagnostics.print(std::cerr);
   check_memory("solving " + args.scene.string(),
                solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),

@@ -46,6 +46,7 @@ int run_view(const ViewArgs& args) {
   ShadingOptions shading = shading_options(args.shading);
   Solution solution = read_solution(args.solution);
   SceneView view(solution);
+  check_render_memory(spec, shading);
   Camera camera(spec);
 
   ProgressBar progress(args.quiet);

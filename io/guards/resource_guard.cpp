@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+
+#include <sys/resource.h>
 #include <sstream>
 
 namespace relrad {
@@ -42,13 +46,33 @@ std::optional<double> cgroup_available() {
   return std::nullopt;
 }
 
+/// The process's own pages, bytes: resident (VmRSS) or virtual (VmSize) from /proc/self/status.
+double process_bytes(const char* key) {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key, 0) == 0) return std::atof(line.c_str() + std::strlen(key)) * 1024.0;
+  return 0.0;
+}
+
+/// RELRAD_MEMORY_LIMIT_MB caps this process's resident memory (MB = 2^20 bytes): what is left of
+/// it after the process's baseline (libraries, the scene read so far). Empty and unset: no cap;
+/// anything else not a positive number is an error (it would otherwise turn the guard off).
 std::optional<double> environment_limit() {
   const char* text = std::getenv("RELRAD_MEMORY_LIMIT_MB");
-  if (!text || !*text) return std::nullopt;
+  if (!text) return std::nullopt;
   char* end = nullptr;
   const double mb = std::strtod(text, &end);
-  if (end == text || !(mb > 0.0)) return std::nullopt;
-  return mb * 1024.0 * 1024.0;
+  if (end == text || *end != '\0' || !std::isfinite(mb) || !(mb > 0.0))
+    throw ResourceError("RELRAD_MEMORY_LIMIT_MB=" + std::string(text).substr(0, 40) +
+                        ": must be a number of MB > 0 (unset it for no cap)");
+  return std::max(0.0, mb * 1024.0 * 1024.0 - process_bytes("VmRSS:"));
+}
+
+/// RLIMIT_AS (`ulimit -v`) caps the address space: what is left of it after the process's own.
+std::optional<double> address_space_limit() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
+  return std::max(0.0, static_cast<double>(limit.rlim_cur) - process_bytes("VmSize:"));
 }
 
 }  // namespace
@@ -67,7 +91,8 @@ std::string format_bytes(double bytes) {
 
 std::optional<double> available_memory_bytes() {
   std::optional<double> least;
-  for (const auto& candidate : {meminfo_available(), cgroup_available(), environment_limit()})
+  for (const auto& candidate : {meminfo_available(), cgroup_available(), environment_limit(),
+                                address_space_limit()})
     if (candidate && (!least || *candidate < *least)) least = candidate;
   return least;
 }
@@ -92,17 +117,29 @@ void check_memory(const std::string& task, const std::vector<MemoryItem>& items)
 
 std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins,
                                      double refine_epsilon) {
-  const double per_bin = 4.0;  // float radiosity, W m^-2 nm^-1
-  const double links_per_patch = 1.0 / std::max(refine_epsilon, 1e-6);
+  // Measured (tests/bench/bench_memory): the solver's radiosity, gathered, emitted and
+  // reflected rows, the solution's copies, the cluster nodes' rows and the VTK arrays written
+  // come to 42-50 bytes per patch and bin at 1k-10k patches x 4096 bins; 13 floats are taken.
+  const double per_patch_bin = 13.0 * 4.0;
+  // Links: 215-246 per patch in the Cornell box at the default threshold 0.005 (1k-4k
+  // patches), i.e. about 1.25 / threshold; 40 bytes each (two indices, a form factor, flags
+  // and the vector slack).
+  const double links_per_patch = 1.25 / std::max(refine_epsilon, 1e-6);
   return {
-      {"radiosity arrays (patches x bins x 5 floats)",
-       patches * bins * per_bin * 5.0, "meshing.patch_count or wavelengths.bins"},
-      {"vertex reconstruction (vertices x bins x 1 float)", vertices * bins * per_bin,
+      {"radiosity arrays (patches x bins x 13 floats)", patches * bins * per_patch_bin,
+       "meshing.patch_count or wavelengths.bins"},
+      {"vertex reconstruction (vertices x bins x 2 floats)", vertices * bins * 8.0,
        "meshing.patch_count or wavelengths.bins"},
       {"form-factor links (about " + std::to_string(static_cast<long long>(links_per_patch)) +
            " per patch, 40 bytes each)",
        patches * links_per_patch * 40.0, "meshing.patch_count"},
   };
+}
+
+std::vector<MemoryItem> meshing_memory(double patches) {
+  return {{"meshing (CGAL remeshing, patch mesh, ray-tracing BVH: about " +
+               format_bytes(bytes_per_meshed_patch) + " per patch)",
+           patches * bytes_per_meshed_patch, "meshing.patch_count"}};
 }
 
 std::vector<MemoryItem> image_memory(double width, double height, double spectral_channels) {

@@ -25,8 +25,11 @@ struct MemoryItem {
 };
 
 /// Bytes this process may still allocate: the least of MemAvailable (/proc/meminfo), the cgroup
-/// (v2 or v1) limit minus its usage, and RELRAD_MEMORY_LIMIT_MB (environment; a farm job's cap,
-/// also used by the tests). nullopt when none is known.
+/// (v2 or v1) limit minus its usage, RLIMIT_AS (`ulimit -v`) minus the process's address space
+/// (VmSize), and RELRAD_MEMORY_LIMIT_MB (environment, MB = 2^20 bytes: a farm job's cap, also
+/// used by the tests) minus the process's resident memory (VmRSS: libraries ~145 MB, the scene
+/// or solution read so far). nullopt when none is known. RELRAD_MEMORY_LIMIT_MB set to anything
+/// but a positive number (0, "abc") throws ResourceError: it must not turn the guard off.
 std::optional<double> available_memory_bytes();
 
 /// Throws ResourceError when the items together exceed the available memory (with 10% kept for
@@ -34,11 +37,19 @@ std::optional<double> available_memory_bytes();
 /// available and the settings to lower. Does nothing when the available memory is unknown.
 void check_memory(const std::string& task, const std::vector<MemoryItem>& items);
 
-/// The arrays of a radiosity solve and its solution file: per patch and bin, float (4 bytes)
-/// emitted, reflected, gathered and previous radiosity plus reflectance, per vertex and bin the
-/// reconstruction, and the links (about 1 / refine_epsilon per patch, 40 bytes each).
+/// The arrays of a radiosity solve and its solution file: per patch and bin 13 floats (the
+/// solver's rows, the solution's copies, cluster nodes, VTK arrays; measured by
+/// tests/bench/bench_memory), per vertex and bin 2 floats, and the links (about
+/// 1.25 / refine_epsilon per patch, as measured in the Cornell box; 40 bytes each).
 std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins,
                                      double refine_epsilon);
+
+/// Bytes per patch that meshing needs at its peak (CGAL's remeshing, the patch mesh and its
+/// Embree BVH), measured by tests/bench/bench_memory with `relrad check`.
+inline constexpr double bytes_per_meshed_patch = 2000.0;
+
+/// Meshing a scene into `patches` patches (bytes_per_meshed_patch each).
+std::vector<MemoryItem> meshing_memory(double patches);
 
 /// A rendered image of width x height pixels (floats: XYZ, total, one per spectral channel),
 /// and its file buffer (R, G, B, X, Y, Z, L and the spectral channels).

@@ -32,8 +32,9 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   check_emitters(scene);
   if (m_checker.diagnostics().has_errors()) return;
 
-  check_patch_estimate(meshing);
+  const double patches = check_patch_estimate(meshing);
   if (m_checker.diagnostics().has_errors()) return;
+  if (m_limits.before_meshing) m_limits.before_meshing(patches, scene.grid.bins());
   std::vector<Surface> surfaces = make_surfaces(meshing);
   if (m_checker.diagnostics().has_errors()) return;
   check_mesh_range(surfaces);
@@ -228,14 +229,21 @@ std::vector<Surface> SceneReader::make_surfaces(const MeshingChoice& meshing) {
 // Refuse, before any triangle is made, a patch_size so small for the shapes' area that meshing
 // alone would exhaust memory (a 1 m sphere at 0.1 mm edges is 1.5e9 patches): the same limit as
 // "patch_count" allows. An equilateral triangle of edge e has area sqrt(3)/4 e^2.
-void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
+// Returns the patches meshing will make (about), for the memory guard.
+double SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
+  const double per_patch = std::sqrt(3.0) / 4.0;  // m^2 per patch of unit edge
+  double global_patches = 0.0, total = 0.0;
+  for (const PendingSurface& p : m_pending) {
+    if (p.patch_size_m > 0.0 || meshing.patch_size_m > 0.0 || meshing.options.patch_count > 0)
+      continue;
+    total += p.input_faces;  // input triangles kept as they are
+  }
   if (meshing.options.patch_count > 0 && meshing.patch_size_m <= 0.0) {
     bool own = false;
     for (const PendingSurface& p : m_pending) own = own || p.patch_size_m > 0.0;
-    if (!own) return;  // patch_count sets the total itself
+    if (!own) return meshing.options.patch_count;  // patch_count sets the total itself
+    total += meshing.options.patch_count;
   }
-  const double per_patch = std::sqrt(3.0) / 4.0;  // m^2 per patch of unit edge
-  double global_patches = 0.0, total = 0.0;
   for (const PendingSurface& p : m_pending) {
     if (p.patch_size_m > 0.0) {
       const double n = p.area_m2 / (per_patch * p.patch_size_m * p.patch_size_m);
@@ -259,6 +267,7 @@ void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
     m_checker.error("/meshing", "the shapes' patch sizes would make about " +
                                     format_number(std::round(total)) + " patches (at most " +
                                     format_number(m_limits.max_patch_count) + "): raise them");
+  return total;
 }
 
 void SceneReader::check_emitters(const Scene& scene) {
@@ -309,7 +318,7 @@ Scene load_text(std::string_view text, const std::string& display_name,
 }
 
 Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
-                std::optional<MeshingOptions> meshing_override) {
+                std::optional<MeshingOptions> meshing_override, const SceneLimits& limits = {}) {
   const std::string name = file.string();
   std::ifstream in(file, std::ios::binary);
   if (!in || std::filesystem::is_directory(file)) {
@@ -317,7 +326,7 @@ Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
     throw InputError(diagnostics);
   }
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return load_text(text, name, file.parent_path(), diagnostics, {}, meshing_override);
+  return load_text(text, name, file.parent_path(), diagnostics, limits, meshing_override);
 }
 
 }  // namespace
@@ -330,6 +339,11 @@ Scene load_scene_text(std::string_view text, const std::string& display_name,
 
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
   return load_file(file, diagnostics, std::nullopt);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const SceneLimits& limits) {
+  return load_file(file, diagnostics, std::nullopt, limits);
 }
 
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,

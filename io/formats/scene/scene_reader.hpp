@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -29,6 +30,11 @@ struct SceneLimits {
   int max_patch_count = relrad::max_patch_count;
   /// Patch count when the scene sets neither meshing.patch_count nor meshing.patch_size.
   int default_patch_count = 10000;
+  /// Called once the scene is checked and before any surface is meshed, with the number of
+  /// patches meshing will make (patch_count, or the shapes' areas over their patch sizes; input
+  /// triangles kept as they are count as read) and the wavelength bins: the memory guard
+  /// refuses a scene too big here, before minutes of meshing (it throws ResourceError).
+  std::function<void(double patches, int bins)> before_meshing;
 };
 
 /// Load the scene file: parse, check everything, read the mesh and spectrum files it names
@@ -36,6 +42,10 @@ struct SceneLimits {
 /// diagnostics; if any is an error, throws InputError carrying all of them. Warnings are kept in
 /// diagnostics and copied to Scene::warnings.
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics);
+
+/// load_scene with limits (and their before_meshing hook).
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const SceneLimits& limits);
 
 /// load_scene with the file's "meshing" replaced by meshing (patch_count and sharp_angle_deg;
 /// patch_count 0 keeps the input triangles): for sweeps over patch counts without editing the

@@ -28,6 +28,7 @@ struct PendingSurface {
   double area_m2 = 0.0;       // in the scene frame (an estimate for curved shapes)
   Transform transform = Transform::Identity();
   bool has_transform = false;  // the shape has a "transform" key (for error places)
+  double input_faces = 0.0;    // mesh files: triangles read (kept when nothing remeshes them)
   std::function<TriMesh(double edge_in_shape_frame)> make;
 };
 
@@ -66,7 +67,7 @@ class SceneReader {
   void check_patch_range(const PatchMesh& mesh);
   std::optional<int> material_ref(const JsonNode& node);
   std::vector<Surface> make_surfaces(const MeshingChoice& meshing);
-  void check_patch_estimate(const MeshingChoice& meshing);
+  double check_patch_estimate(const MeshingChoice& meshing);
   void check_emitters(const Scene& scene);
 
   JsonChecker m_checker;

@@ -249,6 +249,7 @@ void SceneReader::read_mesh_shape(const JsonNode& shape, const PendingSurface& c
     if (!transformed_in_range(s, part.mesh)) continue;
     s.transform = Transform::Identity();
     s.area_m2 = mesh_area(part.mesh);
+    s.input_faces = static_cast<double>(part.mesh.n_faces());
     s.make = [mesh = std::move(part.mesh)](double) { return mesh; };
     m_pending.push_back(std::move(s));
   }

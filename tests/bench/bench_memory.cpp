@@ -1,0 +1,128 @@
+// The memory guard's estimates (io/guards/resource_guard) against the measured peak of relrad
+// runs: solve (Cornell box at several patch and bin counts), view (sizes, spectral channels)
+// and fly. Each run is a child process; its peak is getrusage(RUSAGE_CHILDREN)'s ru_maxrss via
+// wait4. The estimate is what the guard adds to the process's baseline, the baseline being the
+// peak of a solve of a 12-patch scene. Prints estimate, peak, ratio and the links per element.
+// Run by hand: bench_memory [path/to/relrad] (default: the build's relrad next to this program).
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "io/guards/resource_guard.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  double peak_mb = 0.0;
+  std::string output;
+};
+
+/// Runs relrad with arguments (through sh, output captured); peak resident memory in MB.
+Run run(const std::string& relrad, const std::string& arguments, const fs::path& log) {
+  const std::string command = relrad + " " + arguments + " > " + log.string() + " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {usage.ru_maxrss / 1024.0, text.str()};
+}
+
+double total_mb(const std::vector<relrad::MemoryItem>& items) {
+  double bytes = 0.0;
+  for (const auto& item : items) bytes += item.bytes;
+  return bytes / (1024.0 * 1024.0);
+}
+
+/// A copy of the Cornell box at patch_count patches and `bins` bins, its files named absolutely.
+fs::path cornell(const fs::path& dir, int patches, int bins) {
+  const fs::path source = fs::path(RELRAD_SOURCE_DIR) / "examples/cornell_box";
+  std::ifstream in(source / "cornell_box.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  s = std::regex_replace(s, std::regex("\"bins\": 64"), "\"bins\": " + std::to_string(bins));
+  s = std::regex_replace(s, std::regex("\"patch_count\": 10000"),
+                         "\"patch_count\": " + std::to_string(patches));
+  s = std::regex_replace(s, std::regex("\"file\": \""), "\"file\": \"" + source.string() + "/");
+  const fs::path out = dir / ("cornell_" + std::to_string(patches) + "_" + std::to_string(bins) + ".json");
+  std::ofstream(out) << s;
+  return out;
+}
+
+double number_after(const std::string& text, const std::string& key) {
+  const auto at = text.find(key);
+  return at == std::string::npos ? 0.0 : std::atof(text.c_str() + at + key.size());
+}
+
+void print(const char* what, double estimate_mb, double baseline_mb, double peak_mb) {
+  const double total = estimate_mb + baseline_mb;
+  std::printf("%-44s estimate %7.1f MB (+ baseline %5.1f = %7.1f)  peak %7.1f MB  ratio %.2f\n",
+              what, estimate_mb, baseline_mb, total, peak_mb, total / peak_mb);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string relrad =
+      argc > 1 ? argv[1] : (fs::path(argv[0]).parent_path().parent_path() / "relrad").string();
+  const fs::path dir = fs::temp_directory_path() / ("relrad_bench_memory_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const double baseline = run(relrad, "solve -q " + cornell(dir, 12, 8).string() + " -o " +
+                                          (dir / "tiny.vtp").string(), dir / "log").peak_mb;
+  std::printf("baseline (a 12-patch solve): %.1f MB\n", baseline);
+  const double eps = 0.005;  // the default --link-threshold
+  fs::path solution;
+  for (const auto& [patches, bins] : std::vector<std::pair<int, int>>{
+           {1000, 64}, {1000, 1024}, {1000, 4096}, {4000, 64}, {4000, 1024}}) {
+    const fs::path scene = cornell(dir, patches, bins);
+    const fs::path out = dir / (scene.stem().string() + ".vtp");
+    const Run r = run(relrad, "solve " + scene.string() + " -o " + out.string(), dir / "log");
+    const double elements = number_after(r.output, "solved ");
+    const double links = number_after(r.output, "links ");
+    auto items = relrad::meshing_memory(patches);
+    for (auto& item : relrad::solve_memory(patches, 0.6 * patches, bins, eps)) items.push_back(item);
+    char what[96];
+    std::snprintf(what, sizeof what, "solve %d patches x %d bins (%.0f links/el.)", patches, bins,
+                  links / elements);
+    print(what, total_mb(items), baseline, r.peak_mb);
+    if (patches == 1000 && bins == 64) solution = out;
+  }
+  std::string wavelengths = "400";
+  for (int nm = 405; nm <= 715; nm += 5) wavelengths += "," + std::to_string(nm);
+  for (const auto& [side, channels] : std::vector<std::pair<int, int>>{{512, 0}, {1024, 0}, {1024, 64}}) {
+    const std::string spectral = channels > 0 ? " --wavelengths " + wavelengths : "";
+    const Run r = run(relrad, "view -q " + solution.string() + " --size " + std::to_string(side) +
+                                  "x" + std::to_string(side) + spectral + " -o " +
+                                  (dir / "v.exr").string(), dir / "log");
+    char what[96];
+    std::snprintf(what, sizeof what, "view %dx%d, %d spectral channels", side, side, channels);
+    print(what, total_mb(relrad::image_memory(side, side, channels)), baseline, r.peak_mb);
+  }
+  const fs::path path = dir / "path.json";
+  std::ofstream(path) << R"({"format_version": 1, "worldline": {"type": "uniform",
+    "start_m": [0.278, 0.273, -0.8], "beta": [0, 0, 0.5]}, "frames": {"count": 3, "duration_s": 1e-9}})";
+  const Run r = run(relrad, "fly -q " + solution.string() + " " + path.string() + " -o " +
+                                (dir / "fly").string() + " --size 1024x1024 --exr",
+                    dir / "log");
+  print("fly 3 frames 1024x1024 (EXR)", total_mb(relrad::image_memory(1024, 1024, 0)), baseline,
+        r.peak_mb);
+  fs::remove_all(dir);
+  return 0;
+}
