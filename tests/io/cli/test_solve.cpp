@@ -60,16 +60,17 @@ TEST(SolveCli, SubdivisionSplitsElementsAndRecordsTheirPatches) {
 }
 
 TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
-  // 400 patches fit in 30 MB (links about 3 MB), and so does the first round (about 1,600
-  // elements, 13 MB); splitting nearly every element again makes about 6,600 by the second round,
-  // whose links (about 53 MB) do not: the solve stops there, with an error naming the round and
-  // the settings, and writes nothing.
+  // The cap counts the process's resident baseline (~150-165 MB of libraries and the scene):
+  // 200 MB leaves 35-50 MB. 400 patches fit (links about 4 MB), and so does the first round
+  // (about 1,600 elements, 16 MB); splitting nearly every element again makes about 6,600 by the
+  // second round, whose links (about 66 MB) do not: the solve stops there, with an error naming
+  // the round and the settings, and writes nothing.
   const fs::path dir = folder("memory");
   write_bytes(dir / "box.json", box_scene);
   const auto run = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
                                   (dir / "x.vtp").string() +
                                   " --refine-rounds 5 --refine-jump 0.0001 --min-element 0.001",
-                              "RELRAD_MEMORY_LIMIT_MB=30");
+                              "RELRAD_MEMORY_LIMIT_MB=200");
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("subdivision round"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("--max-elements"), std::string::npos) << run.output;

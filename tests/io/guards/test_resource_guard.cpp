@@ -37,7 +37,7 @@ TEST(ResourceGuard, SolveEstimateScalesWithPatchesAndBins) {
 }
 
 TEST(ResourceGuard, RefusalNamesTheTaskTheSizesAndTheSettings) {
-  const MemoryLimit limit("10");
+  const MemoryLimit limit("1000");  // MB, the process's resident baseline included
   try {
     check_memory("solving x.json", solve_memory(100000, 50000, 64, 0.005));
     FAIL() << "not refused";
