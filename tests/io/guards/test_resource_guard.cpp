@@ -37,9 +37,9 @@ TEST(ResourceGuard, SolveEstimateScalesWithPatchesAndBins) {
 }
 
 TEST(ResourceGuard, RefusalNamesTheTaskTheSizesAndTheSettings) {
-  const MemoryLimit limit("1000");  // MB, the process's resident baseline included
+  const MemoryLimit limit("60");  // MB, the test process's resident memory included
   try {
-    check_memory("solving x.json", solve_memory(100000, 50000, 64, 0.005));
+    check_memory("solving x.json", solve_memory(10000, 5000, 64, 0.005));  // 136 MB
     FAIL() << "not refused";
   } catch (const ResourceError& e) {
     const std::string m = e.what();
