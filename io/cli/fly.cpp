@@ -328,7 +328,11 @@ int run_fly(const FlyArgs& a) {
     const SceneView view(solution);
     Sequence seq{a,  path, view, states, observer_spec(a.observer), shading_options(a.shading),
                  {}, {}, fingerprint};
-    check_render_memory(seq.base, seq.shading);
+    // Frames render side by side, one per thread (below).
+    check_render_memory(seq.base, seq.shading,
+                        static_cast<int>(std::min<std::size_t>(
+                            todo.size(), static_cast<std::size_t>(
+                                             tbb::this_task_arena::max_concurrency()))));
     seq.tone.quantity = *parse_quantity(a.display.quantity);
     seq.tone.curve = *parse_tone_curve(a.display.tone);
     seq.tone.exposure =

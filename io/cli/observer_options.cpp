@@ -174,12 +174,17 @@ CameraSpec observer_spec(const ObserverArgs& a) {
   return spec;
 }
 
-void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading) {
+void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading, int images) {
   const double channels = static_cast<double>(shading.spectral_nm.size());
+  std::vector<MemoryItem> items = image_memory(spec.width, spec.height, channels);
+  for (MemoryItem& item : items) {
+    item.bytes *= images;
+    if (images > 1) item.what += " x " + std::to_string(images) + " frames rendered at once";
+  }
   check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                    " pixels with " + std::to_string(shading.spectral_nm.size()) +
                    " spectral channels",
-               image_memory(spec.width, spec.height, channels));
+               items);
 }
 
 void add_shading_options(CLI::App& app, ShadingArgs& a) {

@@ -61,8 +61,9 @@ ShadingOptions shading_options(const ShadingArgs& args);
 
 /// Refuses (ResourceError) a render whose image buffers, with one float per pixel for each
 /// spectral channel (--wavelengths), do not fit the memory left (io/guards/resource_guard).
-/// Called once the solution is read, so the process's baseline includes it.
-void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading);
+/// Called once the solution is read, so the process's baseline includes it. images: how many
+/// are rendered at once (fly renders one frame per thread).
+void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading, int images = 1);
 
 /// PNG display options: --quantity, --tone, --exposure (absent: automatic, by default from the
 /// same view at beta = 0; `view --auto-exposure self` takes it from the image itself).

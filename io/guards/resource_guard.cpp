@@ -119,14 +119,15 @@ std::vector<MemoryItem> solve_memory(double patches, double vertices, double bin
                                      double refine_epsilon) {
   // Measured (tests/bench/bench_memory): the solver's radiosity, gathered, emitted and
   // reflected rows, the solution's copies, the cluster nodes' rows and the VTK arrays written
-  // come to 42-50 bytes per patch and bin at 1k-10k patches x 4096 bins; 13 floats are taken.
-  const double per_patch_bin = 13.0 * 4.0;
+  // come to 27-32 bytes per patch and bin at 64-1024 bins and 43-50 at 4096 (1k-10k patches),
+  // vertices included; 11 floats per patch and 2 per vertex (0.6 per patch) make 49 bytes.
+  const double per_patch_bin = 11.0 * 4.0;
   // Links: 215-246 per patch in the Cornell box at the default threshold 0.005 (1k-4k
   // patches), i.e. about 1.25 / threshold; 40 bytes each (two indices, a form factor, flags
   // and the vector slack).
   const double links_per_patch = 1.25 / std::max(refine_epsilon, 1e-6);
   return {
-      {"radiosity arrays (patches x bins x 13 floats)", patches * bins * per_patch_bin,
+      {"radiosity arrays (patches x bins x 11 floats)", patches * bins * per_patch_bin,
        "meshing.patch_count or wavelengths.bins"},
       {"vertex reconstruction (vertices x bins x 2 floats)", vertices * bins * 8.0,
        "meshing.patch_count or wavelengths.bins"},

@@ -37,7 +37,7 @@ std::optional<double> available_memory_bytes();
 /// available and the settings to lower. Does nothing when the available memory is unknown.
 void check_memory(const std::string& task, const std::vector<MemoryItem>& items);
 
-/// The arrays of a radiosity solve and its solution file: per patch and bin 13 floats (the
+/// The arrays of a radiosity solve and its solution file: per patch and bin 11 floats (the
 /// solver's rows, the solution's copies, cluster nodes, VTK arrays; measured by
 /// tests/bench/bench_memory), per vertex and bin 2 floats, and the links (about
 /// 1.25 / refine_epsilon per patch, as measured in the Cornell box; 40 bytes each).

@@ -3,17 +3,20 @@
 // and fly. Each run is a child process; its peak is getrusage(RUSAGE_CHILDREN)'s ru_maxrss via
 // wait4. The estimate is what the guard adds to the process's baseline, the baseline being the
 // peak of a solve of a 12-patch scene. Prints estimate, peak, ratio and the links per element.
+// The 10k x 4096 solve needs about 2.3 GB and a few minutes.
 // Run by hand: bench_memory [path/to/relrad] (default: the build's relrad next to this program).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "io/guards/resource_guard.hpp"
@@ -90,7 +93,7 @@ int main(int argc, char** argv) {
   const double eps = 0.005;  // the default --link-threshold
   fs::path solution;
   for (const auto& [patches, bins] : std::vector<std::pair<int, int>>{
-           {1000, 64}, {1000, 1024}, {1000, 4096}, {4000, 64}, {4000, 1024}}) {
+           {1000, 64}, {1000, 1024}, {1000, 4096}, {4000, 64}, {4000, 1024}, {10000, 4096}}) {
     const fs::path scene = cornell(dir, patches, bins);
     const fs::path out = dir / (scene.stem().string() + ".vtp");
     const Run r = run(relrad, "solve " + scene.string() + " -o " + out.string(), dir / "log");
@@ -121,8 +124,10 @@ int main(int argc, char** argv) {
   const Run r = run(relrad, "fly -q " + solution.string() + " " + path.string() + " -o " +
                                 (dir / "fly").string() + " --size 1024x1024 --exr",
                     dir / "log");
-  print("fly 3 frames 1024x1024 (EXR)", total_mb(relrad::image_memory(1024, 1024, 0)), baseline,
-        r.peak_mb);
+  // fly renders one frame per thread at once (as the guard counts them).
+  const int at_once = std::min(3, static_cast<int>(std::thread::hardware_concurrency()));
+  print("fly 3 frames 1024x1024 (PNG + EXR)",
+        at_once * total_mb(relrad::image_memory(1024, 1024, 0)), baseline, r.peak_mb);
   fs::remove_all(dir);
   return 0;
 }

@@ -3,7 +3,8 @@
 // rtcIntersect1 (closest_hit), rtcOccluded1 (occluded) and the 16-wide packets
 // (rtcIntersect16 / rtcOccluded16 through the batched forms), in the watertight mode relrad uses
 // and in Embree's fast mode, so the cost of watertightness shows. Then the leaks of both modes
-// on the issue-13 sphere (radius 1 m, 33,576 patches; tests/mesh/ray_leaks.hpp): rays at
+// on a sphere like issue 13's (radius 1 m, patch_size 0.03 m: 33,424 CGAL patches;
+// tests/mesh/ray_leaks.hpp): rays at
 // shared edges, and rays aimed exactly at vertices. Prints M rays/s and leak counts. Run by hand.
 #include <chrono>
 #include <cstdio>
@@ -99,25 +100,24 @@ void throughput(const relrad::PatchMesh& mesh, relrad::RayPrecision precision,
               occluded);
 }
 
-relrad::PatchMesh mesh_of(relrad::TriMesh surface, int patch_count) {
+/// surface remeshed by CGAL to edges of edge_m (0: its triangles as they are).
+relrad::PatchMesh mesh_of(relrad::TriMesh surface, double edge_m) {
   std::vector<relrad::Surface> surfaces;
-  surfaces.push_back({"sphere", std::move(surface), 0, 0.0});
+  surfaces.push_back({"sphere", std::move(surface), 0, edge_m});
   relrad::MeshingReport report;
-  relrad::MeshingOptions options;
-  options.patch_count = patch_count;
-  return relrad::build_patch_mesh(surfaces, report, options);
+  return relrad::build_patch_mesh(surfaces, report);
 }
 
 }  // namespace
 
 int main() {
-  const relrad::PatchMesh mesh = mesh_of(relrad::make_sphere({0, 0, 0}, 1.0, 0.018, true), 0);
+  const relrad::PatchMesh mesh = mesh_of(relrad::make_sphere({0, 0, 0}, 1.0, 0.018, true), 0.0);
   const std::vector<Ray> rays = random_rays(2'000'000);
   std::printf("mesh: %d triangles; %zu rays\n", mesh.face_count(), rays.size());
   for (const auto precision : {relrad::RayPrecision::Watertight, relrad::RayPrecision::Fast})
     throughput(mesh, precision, rays);
 
-  const relrad::PatchMesh sphere = mesh_of(relrad::make_sphere({0, 0, 0}, 1.0, 0.05, false), 33576);
+  const relrad::PatchMesh sphere = mesh_of(relrad::make_sphere({0, 0, 0}, 1.0, 0.03, false), 0.03);
   std::printf("leaks on a %d-patch sphere (6 rays per sample, half aimed at edge points):\n",
               sphere.face_count());
   for (const auto precision : {relrad::RayPrecision::Watertight, relrad::RayPrecision::Fast}) {

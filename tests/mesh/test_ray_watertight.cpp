@@ -14,19 +14,18 @@ namespace {
 
 using test::Leaks;
 
-PatchMesh closed_mesh(TriMesh mesh, int patch_count) {
+/// A closed surface remeshed by CGAL to patches of edge_m (irregular triangles, as scenes get).
+PatchMesh closed_mesh(TriMesh mesh, double edge_m) {
   std::vector<Surface> surfaces;
-  surfaces.push_back(Surface{"closed", std::move(mesh), 0, 0.0});
+  surfaces.push_back(Surface{"closed", std::move(mesh), 0, edge_m});
   MeshingReport report;
-  MeshingOptions options;
-  options.patch_count = patch_count;
-  return build_patch_mesh(surfaces, report, options);
+  return build_patch_mesh(surfaces, report);
 }
 
-// The issue's sphere: radius 1 m remeshed by CGAL to 33,576 patches (irregular triangles, as a
-// scene makes them); meshed once for the tests below (7 s).
+// A sphere like the issue's: radius 1 m, "patch_size" 0.03 m, remeshed by CGAL to 33,424
+// patches (the issue's had 33,576; its exact mesh is not known); meshed once for the tests.
 const PatchMesh& issue_sphere() {
-  static const PatchMesh mesh = closed_mesh(make_sphere({0, 0, 0}, 1.0, 0.05, false), 33576);
+  static const PatchMesh mesh = closed_mesh(make_sphere({0, 0, 0}, 1.0, 0.03, false), 0.03);
   return mesh;
 }
 
@@ -37,6 +36,7 @@ TEST(RayWatertight, SphereNoLeaksFromOutsideOrInside) {
   const PatchMesh& mesh = issue_sphere();
   const RayEngine engine(mesh);
   const Leaks leaks = test::count_leaks(mesh, engine, 4.0, 0.9, 1'000'000, 0.0, 1);
+  EXPECT_GT(mesh.face_count(), 33000);
   EXPECT_EQ(leaks.rays, 6'000'000);
   EXPECT_EQ(leaks.outside, 0) << leaks.summary();
   EXPECT_EQ(leaks.inside, 0) << leaks.summary();
@@ -46,7 +46,7 @@ TEST(RayWatertight, SphereNoLeaksFromOutsideOrInside) {
 // A box: its edges are creases, where the mesher splits the vertices (the faces on either side
 // share positions, not vertices); rays from outside are aimed only where they enter the box.
 TEST(RayWatertight, BoxNoLeaksFromOutsideOrInside) {
-  const PatchMesh mesh = closed_mesh(make_box({-1, -0.5, -0.7}, {1, 0.5, 0.7}, false), 5000);
+  const PatchMesh mesh = closed_mesh(make_box({-1, -0.5, -0.7}, {1, 0.5, 0.7}, false), 0.06);
   const RayEngine engine(mesh);
   const Leaks leaks = test::count_leaks(mesh, engine, 4.0, 0.45, 500'000, 0.0, 2);
   EXPECT_EQ(leaks.outside, 0) << leaks.summary();

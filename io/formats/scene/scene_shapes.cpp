@@ -32,7 +32,13 @@ bool SceneReader::in_range(const JsonNode& shape, const char* key,
 }
 
 bool SceneReader::in_range(const JsonNode& shape, const char* key, std::optional<double> size) {
-  return in_range(shape, key, size ? std::optional(std::array{*size, 0.0, 0.0}) : std::nullopt);
+  if (!size) return false;
+  if (std::abs(*size) <= GeometricRange::max_coordinate_m) return true;  // finite: read so
+  m_checker.error(pointer_append(shape.pointer, key),
+                  format_number(*size) + " m is beyond the +-" +
+                      format_number(GeometricRange::max_coordinate_m) +
+                      " m relrad serves (rays are traced in single precision)");
+  return false;
 }
 
 // The shape as made and transformed (in the scene frame): every vertex in range. Reported at
