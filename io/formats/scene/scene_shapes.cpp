@@ -143,8 +143,10 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
   if (type == "rectangle") {
     const auto c = m_checker.vec3(shape, "corner", true);
     const auto u = m_checker.vec3(shape, "u", true), v = m_checker.vec3(shape, "v", true);
-    if (!(in_range(shape, "corner", c) & in_range(shape, "u", u) & in_range(shape, "v", v)))
-      return std::nullopt;
+    // Every key checked (all errors at once), then all must pass.
+    const bool corner_ok = in_range(shape, "corner", c), u_ok = in_range(shape, "u", u),
+               v_ok = in_range(shape, "v", v);
+    if (!(corner_ok && u_ok && v_ok)) return std::nullopt;
     const Vector3d corner = to_vector(*c), uu = to_vector(*u), vv = to_vector(*v);
     s.area_m2 = uu.cross(vv).norm() * area_factor;
     if (!(s.area_m2 > 0.0)) {
@@ -155,7 +157,8 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
   } else if (type == "box") {
     const auto lo = m_checker.vec3(shape, "min", true), hi = m_checker.vec3(shape, "max", true);
     const bool inward = m_checker.boolean(shape, "inward", false).value_or(false);
-    if (!(in_range(shape, "min", lo) & in_range(shape, "max", hi))) return std::nullopt;
+    const bool lo_ok = in_range(shape, "min", lo), hi_ok = in_range(shape, "max", hi);
+    if (!(lo_ok && hi_ok)) return std::nullopt;
     const Vector3d a = to_vector(*lo), b = to_vector(*hi), d = b - a;
     if (!(d.minCoeff() > 0.0)) {
       m_checker.error(pointer_append(shape.pointer, "max"), "must exceed \"min\" in x, y and z");
@@ -167,7 +170,8 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
     const auto c = m_checker.vec3(shape, "center", true);
     const auto r = m_checker.number(shape, "radius", true, positive());
     const bool inward = m_checker.boolean(shape, "inward", false).value_or(false);
-    if (!(in_range(shape, "center", c) & in_range(shape, "radius", r))) return std::nullopt;
+    const bool c_ok = in_range(shape, "center", c), r_ok = in_range(shape, "radius", r);
+    if (!(c_ok && r_ok)) return std::nullopt;
     const Vector3d center = to_vector(*c);
     s.area_m2 = 4.0 * std::numbers::pi * *r * *r * area_factor;
     s.make = [=, radius = *r](double edge) { return make_sphere(center, radius, edge, inward); };
@@ -179,7 +183,8 @@ std::optional<PendingSurface> SceneReader::read_primitive(const JsonNode& shape,
       m_checker.error(pointer_append(shape.pointer, "normal"), "must not be the zero vector");
       return std::nullopt;
     }
-    if (!(in_range(shape, "center", c) & in_range(shape, "radius", r)) || !n) return std::nullopt;
+    const bool c_ok = in_range(shape, "center", c), r_ok = in_range(shape, "radius", r);
+    if (!(c_ok && r_ok) || !n) return std::nullopt;
     const Vector3d center = to_vector(*c), normal = to_vector(*n).normalized();
     s.area_m2 = std::numbers::pi * *r * *r * area_factor;
     s.make = [=, radius = *r](double edge) { return make_disk(center, normal, radius, edge); };
