@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <string>
 
 #include "io/guards/resource_guard.hpp"
 #include "io/formats/scene/scene_reader.hpp"
@@ -10,14 +12,24 @@
 namespace relrad {
 namespace {
 
-/// Sets RELRAD_MEMORY_LIMIT_MB for the scope.
+/// This process's resident memory, MB (2^20 bytes): the cap counts it (larger under ASan).
+double resident_mb() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  return 0.0;
+}
+
+/// Sets RELRAD_MEMORY_LIMIT_MB for the scope to `mb` above what the process holds now.
 struct MemoryLimit {
-  explicit MemoryLimit(const char* mb) { setenv("RELRAD_MEMORY_LIMIT_MB", mb, 1); }
+  explicit MemoryLimit(double mb) {
+    setenv("RELRAD_MEMORY_LIMIT_MB", std::to_string(resident_mb() + mb).c_str(), 1);
+  }
   ~MemoryLimit() { unsetenv("RELRAD_MEMORY_LIMIT_MB"); }
 };
 
 TEST(ResourceGuard, AvailableMemoryHonoursTheEnvironmentCap) {
-  const MemoryLimit limit("100");
+  const MemoryLimit limit(100);
   const auto available = available_memory_bytes();
   ASSERT_TRUE(available);
   EXPECT_LE(*available, 100.0 * 1024 * 1024);
@@ -37,7 +49,7 @@ TEST(ResourceGuard, SolveEstimateScalesWithPatchesAndBins) {
 }
 
 TEST(ResourceGuard, RefusalNamesTheTaskTheSizesAndTheSettings) {
-  const MemoryLimit limit("60");  // MB, the test process's resident memory included
+  const MemoryLimit limit(60);  // MB above the process's resident memory
   try {
     check_memory("solving x.json", solve_memory(10000, 5000, 64, 0.005));  // 136 MB
     FAIL() << "not refused";
