@@ -28,8 +28,15 @@ relrad_test_suite(mesh relrad_mesh)
 relrad_test_suite(radiosity relrad_radiosity)
 relrad_test_suite(view relrad_view)
 relrad_test_suite(io relrad_io)
-# The EXR header tests read files back with OpenImageIO itself (relrad loads it as a module).
+# The EXR header tests write images in-process, through the image module
+# (io/formats/image/image_module.hpp), whose undefined symbols resolve against the executable as
+# they do in relrad: so test_io exports its symbols and holds all of relrad_view and relrad_io.
+# They read the files back with OpenImageIO itself.
 target_link_libraries(test_io PRIVATE PkgConfig::OIIO)
+target_link_options(test_io PRIVATE "LINKER:--whole-archive" "$<TARGET_FILE:relrad_io>"
+                    "$<TARGET_FILE:relrad_view>" "LINKER:--no-whole-archive")
+set_target_properties(test_io PROPERTIES ENABLE_EXPORTS ON)
+add_dependencies(test_io relrad_image)
 
 # Reference points and accuracy measures (tests/support), shared by bench_accuracy and the
 # accuracy tests in tests/accuracy.

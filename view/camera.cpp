@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "mesh/geometric_range.hpp"
+
 namespace relrad {
 
 namespace {
@@ -25,6 +27,12 @@ bool up_usable(const Eigen::Vector3d& up, const Eigen::Vector3d& forward) {
 const CameraSpec& validated(const CameraSpec& spec) {
   if (const auto problem = camera_spec_problem(spec))
     throw std::invalid_argument("Camera: " + problem->field + ": " + problem->reason);
+  // Rays start at the position (Embree, single precision): the geometric range's last guard.
+  if (const std::string why = point_range_problem(spec.position_m); !why.empty())
+    throw std::invalid_argument("Camera: position " + why);
+  if (spec.look_at_m)
+    if (const std::string why = point_range_problem(*spec.look_at_m); !why.empty())
+      throw std::invalid_argument("Camera: look_at_m " + why);
   return spec;
 }
 

@@ -8,6 +8,7 @@
 #include "io/cli/cli.hpp"
 #include "io/cli/progress.hpp"
 #include "io/diagnostics.hpp"
+#include "io/guards/resource_guard.hpp"
 #include "io/formats/scene/scene_reader.hpp"
 #include "radiosity/cie.hpp"
 
@@ -75,12 +76,17 @@ CommandAction add_check_command(CLI::App& app) {
   app.add_flag("-q,--quiet", *quiet, "No progress bar");
   return [file, quiet]() {
     Diagnostics diagnostics;
+    SceneLimits limits;
+    limits.before_meshing = [&file](double patches, int) {
+      check_memory("meshing " + *file, meshing_memory(patches));
+    };
     Scene scene;
     {
       ProgressBar progress(*quiet, {{"meshing", 1.0}});
       progress.update("meshing", 0.0);
       // InputError: printed by run_cli (the bar's line is ended first, by its destructor).
-      scene = load_scene(*file, diagnostics, [&progress](double f) { progress.update("meshing", f); });
+      scene = load_scene(*file, diagnostics, limits,
+                         [&progress](double f) { progress.update("meshing", f); });
     }
     print_summary(scene, std::cout);
     std::cout << "OK: the scene is valid\n";

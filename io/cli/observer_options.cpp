@@ -9,6 +9,7 @@
 #include "io/diagnostics.hpp"
 #include "io/formats/observer/observer_file.hpp"
 #include "io/guards/resource_guard.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -70,6 +71,13 @@ Eigen::Vector3d vector_option(const std::vector<double>& v, const std::string& o
   return {v[0], v[1], v[2]};
 }
 
+Eigen::Vector3d point_option(const std::vector<double>& v, const std::string& option) {
+  const Eigen::Vector3d p = vector_option(v, option);
+  if (const std::string why = point_range_problem(p); !why.empty())
+    throw CLI::ValidationError(option, why);
+  return p;
+}
+
 void add_observer_options(CLI::App& app, ObserverArgs& a, bool camera_options) {
   app.add_option("--observer", a.observer_file, "Observer JSON file (options below override it)");
   app.add_option("--position", a.position, "Observer position x,y,z in the scene frame, m")
@@ -100,12 +108,12 @@ CameraSpec observer_spec(const ObserverArgs& a) {
   spec.samples_per_pixel = default_samples_per_pixel;  // what an observer file without spp gets
   ObserverFile file;
   if (!a.observer_file.empty()) file = read_observer_file(a.observer_file, spec);
-  if (!a.position.empty()) spec.position_m = vector_option(a.position, "--position");
+  if (!a.position.empty()) spec.position_m = point_option(a.position, "--position");
   if (!a.beta.empty()) {
     spec.beta = vector_option(a.beta, "--beta");
     check_option(beta_problem(spec.beta), "--beta");
   }
-  if (!a.look_at.empty()) spec.look_at_m = vector_option(a.look_at, "--look-at");
+  if (!a.look_at.empty()) spec.look_at_m = point_option(a.look_at, "--look-at");
   if (!a.forward.empty()) {
     spec.forward = vector_option(a.forward, "--forward");
     spec.look_at_m.reset();
@@ -140,6 +148,19 @@ CameraSpec observer_spec(const ObserverArgs& a) {
     limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   }
   return spec;
+}
+
+void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading, int images) {
+  const double channels = static_cast<double>(shading.spectral_nm.size());
+  std::vector<MemoryItem> items = image_memory(spec.width, spec.height, channels);
+  for (MemoryItem& item : items) {
+    item.bytes *= images;
+    if (images > 1) item.what += " x " + std::to_string(images) + " frames rendered at once";
+  }
+  check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                   " pixels with " + std::to_string(shading.spectral_nm.size()) +
+                   " spectral channels",
+               items);
 }
 
 void add_shading_options(CLI::App& app, ShadingArgs& a) {

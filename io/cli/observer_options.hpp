@@ -34,6 +34,9 @@ struct ObserverArgs {
 /// not three numbers, or not finite.
 Eigen::Vector3d vector_option(const std::vector<double>& values, const std::string& option);
 
+/// A point option (m): vector_option, and inside the geometric range (mesh/geometric_range.hpp).
+Eigen::Vector3d point_option(const std::vector<double>& values, const std::string& option);
+
 /// --position, --beta, --look-at, --forward, --up, --fov, --size, --spp, --seed, --observer,
 /// --threads.
 void add_observer_options(CLI::App& app, ObserverArgs& args, bool camera_options = true);
@@ -56,6 +59,12 @@ struct ShadingArgs {
 };
 void add_shading_options(CLI::App& app, ShadingArgs& args);
 ShadingOptions shading_options(const ShadingArgs& args);
+
+/// Refuses (ResourceError) a render whose image buffers, with one float per pixel for each
+/// spectral channel (--wavelengths), do not fit the memory left (io/guards/resource_guard).
+/// Called once the solution is read, so the process's baseline includes it. images: how many
+/// are rendered at once (fly renders one frame per thread).
+void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading, int images = 1);
 
 /// PNG display options: --quantity, --tone, --exposure (absent: automatic, by default from the
 /// same view at beta = 0; `view --auto-exposure self` takes it from the image itself).

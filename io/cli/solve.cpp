@@ -93,11 +93,22 @@ int run_solve(const SolveArgs& args) {
   files.input(args.scene, "scene file");
   files.prepare_outputs();  // now, not after hours of solving
   Diagnostics diagnostics;
+  SceneLimits limits;
+  // Before meshing, from the patches the scene asks for (a 10M-patch scene is refused at once,
+  // not after minutes of meshing); vertices about 0.6 x patches (closed meshes have half as
+  // many, crease splits add some). The link threshold is the command line's: the scene's own
+  // "solver" settings are known only once it is read.
+  limits.before_meshing = [&args](double patches, int bins) {
+    std::vector<MemoryItem> items = meshing_memory(patches);
+    for (MemoryItem& item : solve_memory(patches, 0.6 * patches, bins, args.solver.refine_epsilon))
+      items.push_back(std::move(item));
+    check_memory("solving " + args.scene.string(), items);
+  };
   // The bar's plan follows the command line's rounds; a scene file's "solver" rounds that differ
   // keep the bar at its last step through the rounds the plan lacks.
   ProgressBar progress(args.quiet, solve_plan(args.solver));
   progress.update("meshing", 0.0);
-  Scene scene = load_scene(args.scene, diagnostics,
+  Scene scene = load_scene(args.scene, diagnostics, limits,
                            [&progress](double f) { progress.update("meshing", f); });
   if (!args.quiet && !diagnostics.all().empty()) {
     progress.pause();

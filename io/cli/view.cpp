@@ -63,6 +63,7 @@ int run_view(const ViewArgs& args) {
   progress.update("reading", 0.0);
   Solution solution = read_solution(args.solution);
   SceneView view(solution);
+  check_render_memory(spec, shading);
   Camera camera(spec);
 
   RenderedImage image = render(view, camera, shading, [&](double f) { progress.update("render", f); });

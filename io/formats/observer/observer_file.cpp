@@ -6,6 +6,7 @@
 
 #include "io/formats/json/json_checks.hpp"
 #include "io/guards/input_file.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -70,11 +71,18 @@ void read_members(const JsonChecker& check, const JsonNode& root, CameraSpec& sp
     if (v) out = to_vector(*v);
     return v.has_value();
   };
-  vec("position", spec.position_m);
+  // Points (m) must lie inside the geometric range: rays start there (Embree, single precision).
+  auto point = [&](const char* key, Eigen::Vector3d& out) {
+    if (!vec(key, out)) return false;
+    const std::string why = point_range_problem(out);
+    if (!why.empty()) check.error(std::string("/") + key, why);
+    return why.empty();
+  };
+  point("position", spec.position_m);
   if (vec("beta", spec.beta))
     if (const std::string p = beta_problem(spec.beta); !p.empty()) check.error("/beta", p);
   Eigen::Vector3d target;
-  if (vec("look_at", target)) spec.look_at_m = target;
+  if (point("look_at", target)) spec.look_at_m = target;
   vec("forward", spec.forward);
   vec("up", spec.up);
   if (const auto fov = check.number(root, "fov_deg", false)) {

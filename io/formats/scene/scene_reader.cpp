@@ -10,6 +10,7 @@
 #include "io/formats/scene/scene_reader_detail.hpp"
 #include "io/guards/input_file.hpp"
 #include "radiosity/solver.hpp"
+#include "mesh/geometric_range.hpp"
 
 namespace relrad {
 
@@ -34,9 +35,12 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   check_emitters(scene);
   if (m_checker.diagnostics().has_errors()) return;
 
-  check_patch_estimate(meshing);
+  const double patches = check_patch_estimate(meshing);
   if (m_checker.diagnostics().has_errors()) return;
+  if (m_limits.before_meshing) m_limits.before_meshing(patches, scene.grid.bins());
   std::vector<Surface> surfaces = make_surfaces(meshing);
+  if (m_checker.diagnostics().has_errors()) return;
+  check_mesh_range(surfaces);
   if (m_checker.diagnostics().has_errors()) return;
   try {
     MeshingOptions options = meshing.options;
@@ -48,7 +52,41 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   }
   for (const std::string& w : scene.meshing.warnings) m_checker.warning("", "meshing: " + w);
   if (scene.mesh.face_count() == 0) m_checker.error("/shapes", "meshing produced no patches");
-  else check_light_paths(scene);
+  else {
+    check_patch_range(scene.mesh);  // NaN or Inf areas and normals are errors, never "OK"
+    if (!m_checker.diagnostics().has_errors()) check_light_paths(scene);
+  }
+}
+
+// Before meshing (OpenMesh, CGAL): the scene at least min_extent_m across and every surface at
+// least min_edge_fraction of the scene's scale (smaller ones collapse in single precision, and
+// OpenMesh's clean-up aborts on meshes of 1e-200 m). Points were checked as they were read.
+void SceneReader::check_mesh_range(const std::vector<Surface>& surfaces) {
+  std::vector<Eigen::AlignedBox3d> bounds;
+  Eigen::AlignedBox3d scene;
+  for (const Surface& s : surfaces) {
+    bounds.push_back(mesh_bounds(s.mesh));
+    if (!bounds.back().isEmpty()) scene.extend(bounds.back());
+  }
+  if (const std::string why = scene_range_problem(scene); !why.empty()) {
+    m_checker.error("/shapes", why + " (" + GeometricRange::describe() + ")");
+    return;
+  }
+  const double scale = range_scale_m(scene);
+  for (std::size_t i = 0; i < surfaces.size(); ++i)
+    if (const std::string why = surface_range_problem(bounds[i], scale); !why.empty())
+      m_checker.error(m_pending[i].pointer, "surface \"" + m_pending[i].name + "\": " + why);
+}
+
+// After meshing: what the solver and Embree will see (areas, normals, edges, all finite).
+void SceneReader::check_patch_range(const PatchMesh& mesh) {
+  for (const MeshRangeProblem& p : patch_mesh_range_problems(mesh)) {
+    if (p.surface < 0 || p.surface >= static_cast<int>(m_pending.size()))
+      m_checker.error("/shapes", "the meshed scene: " + p.message);
+    else
+      m_checker.error(m_pending[p.surface].pointer,
+                      "surface \"" + m_pending[p.surface].name + "\" as meshed: " + p.message);
+  }
 }
 
 void SceneReader::read_version(const JsonNode& root) {
@@ -205,6 +243,7 @@ std::vector<Surface> SceneReader::make_surfaces(const MeshingChoice& meshing) {
     surface.target_edge_m = p.patch_size_m > 0 ? p.patch_size_m : (by_count ? 0.0 : common_edge);
     surface.mesh = p.make(edge / stretch);
     transform_mesh(surface.mesh, p.transform);
+    transformed_in_range(p, surface.mesh);
     surfaces.push_back(std::move(surface));
   }
   return surfaces;
@@ -213,14 +252,21 @@ std::vector<Surface> SceneReader::make_surfaces(const MeshingChoice& meshing) {
 // Refuse, before any triangle is made, a patch_size so small for the shapes' area that meshing
 // alone would exhaust memory (a 1 m sphere at 0.1 mm edges is 1.5e9 patches): the same limit as
 // "patch_count" allows. An equilateral triangle of edge e has area sqrt(3)/4 e^2.
-void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
+// Returns the patches meshing will make (about), for the memory guard.
+double SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
+  const double per_patch = std::sqrt(3.0) / 4.0;  // m^2 per patch of unit edge
+  double global_patches = 0.0, total = 0.0;
+  for (const PendingSurface& p : m_pending) {
+    if (p.patch_size_m > 0.0 || meshing.patch_size_m > 0.0 || meshing.options.patch_count > 0)
+      continue;
+    total += p.input_faces;  // input triangles kept as they are
+  }
   if (meshing.options.patch_count > 0 && meshing.patch_size_m <= 0.0) {
     bool own = false;
     for (const PendingSurface& p : m_pending) own = own || p.patch_size_m > 0.0;
-    if (!own) return;  // patch_count sets the total itself
+    if (!own) return meshing.options.patch_count;  // patch_count sets the total itself
+    total += meshing.options.patch_count;
   }
-  const double per_patch = std::sqrt(3.0) / 4.0;  // m^2 per patch of unit edge
-  double global_patches = 0.0, total = 0.0;
   for (const PendingSurface& p : m_pending) {
     if (p.patch_size_m > 0.0) {
       const double n = p.area_m2 / (per_patch * p.patch_size_m * p.patch_size_m);
@@ -244,6 +290,7 @@ void SceneReader::check_patch_estimate(const MeshingChoice& meshing) {
     m_checker.error("/meshing", "the shapes' patch sizes would make about " +
                                     format_number(std::round(total)) + " patches (at most " +
                                     format_number(m_limits.max_patch_count) + "): raise them");
+  return total;
 }
 
 void SceneReader::check_emitters(const Scene& scene) {
@@ -296,12 +343,12 @@ Scene load_text(std::string_view text, const std::string& display_name,
 }
 
 Scene load_file(const std::filesystem::path& file, Diagnostics& diagnostics,
-                std::optional<MeshingOptions> meshing_override,
+                std::optional<MeshingOptions> meshing_override, const SceneLimits& limits = {},
                 const std::function<void(double)>& meshing_progress = {}) {
   const std::string name = file.string();
   const auto text = read_input_file(file, name, max_json_file_bytes, "scene file", diagnostics);
   if (!text) throw InputError(diagnostics);
-  return load_text(*text, name, file.parent_path(), diagnostics, {}, meshing_override,
+  return load_text(*text, name, file.parent_path(), diagnostics, limits, meshing_override,
                    meshing_progress);
 }
 
@@ -318,13 +365,18 @@ Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics) {
 }
 
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
+                 const SceneLimits& limits, const std::function<void(double)>& meshing_progress) {
+  return load_file(file, diagnostics, std::nullopt, limits, meshing_progress);
+}
+
+Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
                  const MeshingOptions& meshing) {
   return load_file(file, diagnostics, meshing);
 }
 
 Scene load_scene(const std::filesystem::path& file, Diagnostics& diagnostics,
                  const std::function<void(double)>& meshing_progress) {
-  return load_file(file, diagnostics, std::nullopt, meshing_progress);
+  return load_file(file, diagnostics, std::nullopt, {}, meshing_progress);
 }
 
 }  // namespace relrad
