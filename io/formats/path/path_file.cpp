@@ -187,10 +187,15 @@ class PathReader {
       if (proper ? *m_turn_tau_s <= d : turn.t_s <= w.start().t_s + d)
         states.emplace_back(turn, m_frames_pointer + "/duration_s");
     }
-    for (const auto& [state, pointer] : states)
+    for (const auto& [state, pointer] : states) {
+      // A state at an infinite scene time (|beta| reaching 1 in double precision) is named
+      // with its frame by check_every_frame; here points beyond the range, overflowing ones
+      // included.
+      if (!std::isfinite(state.t_s)) continue;
       if (const std::string why = point_range_problem(state.position_m); !why.empty())
         m_check.error(pointer, "the observer gets to where " + why + " (at scene time " +
                                    format_number(state.t_s) + " s)");
+    }
   }
 
   /// A vec3 key holding a point (m): also inside the geometric range.
