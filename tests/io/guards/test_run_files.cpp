@@ -69,10 +69,11 @@ TEST(RunFiles, OutputsThatAreNotRegularFilesAreRefused) {
       {dir / "pipe.vtp", "is a FIFO"},          {dir / "to_pipe.vtp", "is a FIFO"},
       {dir / "folder.vtp", "is a folder"},      {dir / "loop.vtp", "symlink loop"},
       {"/dev/null", "is a character device"}};
-  for (const auto& [file, words] : cases) {
+  for (const auto& entry : cases) {
+    const fs::path& file = entry.first;  // not a structured binding: clang 14 cannot capture one
     SCOPED_TRACE(file.string());
     RunFiles files;
-    EXPECT_NE(conflict([&] { files.output(file, "-o"); }).find(words), std::string::npos);
+    EXPECT_NE(conflict([&] { files.output(file, "-o"); }).find(entry.second), std::string::npos);
   }
   EXPECT_TRUE(fs::is_fifo(dir / "pipe.vtp"));
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
@@ -88,7 +89,8 @@ TEST(RunFiles, AFileWrittenTwiceInOneRunIsRefused) {
       {dir / "new.png", dir / "sub" / ".." / "new.png"},
       {dir / "old.png", dir / "sub" / ".." / "old.png"},  // there: device and inode
       {dir / "none" / "a.png", dir / "none" / "a.png"}};  // folder missing: the path itself
-  for (const auto& [first, second] : pairs) {
+  for (const auto& pair : pairs) {
+    const fs::path &first = pair.first, &second = pair.second;  // capturable by clang 14
     SCOPED_TRACE(second.string());
     RunFiles files;
     files.output(first, "-o");
