@@ -104,7 +104,7 @@ std::optional<QuadLayout> quad_layout(const TriMesh& mesh) {
   std::map<std::pair<int, int>, int> side_index;
   std::vector<double> side_length;
   auto side_of = [&](VertexHandle u, VertexHandle v) {
-    const auto key = std::minmax(u.idx(), v.idx());
+    const std::pair<int, int> key = std::minmax(u.idx(), v.idx());  // a copy: minmax returns references
     const auto [it, added] = side_index.emplace(key, static_cast<int>(side_length.size()));
     if (added) side_length.push_back((at(mesh, u) - at(mesh, v)).norm());
     return it->second;
