@@ -272,8 +272,10 @@ TEST_F(FlyCli, KilledRunResumesAndEndsIdentical) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
   EXPECT_FALSE(fs::exists(killed / "frames.json"));
-  ASSERT_EQ(relrad("fly " + args + killed.string()).exit_code, 0);
-  ASSERT_EQ(relrad("fly " + args + reference.string()).exit_code, 0);
+  const CliRun resumed = relrad("fly " + args + killed.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  const CliRun whole = relrad("fly " + args + reference.string());
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
   const auto a = folder(reference), b = folder(killed);
   EXPECT_EQ(a.size(), 300u * 2 + 1);
   ASSERT_EQ(a.size(), b.size());
