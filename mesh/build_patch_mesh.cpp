@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "mesh/contact_mesh.hpp"
+#include "mesh/geometric_range.hpp"
 #include "mesh/grid_mesh.hpp"
 #include "mesh/mesh_cleanup.hpp"
 #include "mesh/patch_mesh.hpp"
@@ -74,11 +75,7 @@ std::vector<std::vector<Segment>> all_contacts(const std::vector<TriMesh>& clean
   std::vector<std::vector<Segment>> contacts(clean.size());
   if (!options.contacts) return contacts;
   Eigen::AlignedBox3d box;
-  for (const TriMesh& m : clean)
-    for (TriMesh::VertexHandle v : m.vertices()) {
-      const TriMesh::Point& p = m.point(v);
-      box.extend(Eigen::Vector3d(p[0], p[1], p[2]));
-    }
+  for (const TriMesh& m : clean) box.extend(mesh_bounds(m));
   if (box.isEmpty()) return contacts;
   const double tolerance = 1e-5 * box.diagonal().norm();
   tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {

@@ -33,11 +33,6 @@ using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
 /// against every input triangle (holes must stay holes).
 constexpr int max_input_triangles = 64;
 
-Eigen::Vector3d at(const TriMesh& mesh, TriMesh::VertexHandle v) {
-  const TriMesh::Point& p = mesh.point(v);
-  return {p[0], p[1], p[2]};
-}
-
 /// A plane with a right-handed frame (e1 x e2 = normal), for 2D coordinates in m.
 struct PlaneFrame {
   Eigen::Vector3d origin, e1, e2, normal;
@@ -61,9 +56,9 @@ std::optional<PlaneFrame> plane_of(const TriMesh& mesh, double tolerance_m) {
   plane.normal = sum.normalized();
   for (const Eigen::Vector3d& n : normals)
     if (!(n.normalized().dot(plane.normal) > 1.0 - 4.5e-10)) return std::nullopt;
-  plane.origin = at(mesh, *mesh.vertices_begin());
+  plane.origin = vertex_point(mesh, *mesh.vertices_begin());
   for (TriMesh::VertexHandle v : mesh.vertices())
-    if (!(std::abs(plane.height(at(mesh, v))) <= tolerance_m)) return std::nullopt;
+    if (!(std::abs(plane.height(vertex_point(mesh, v))) <= tolerance_m)) return std::nullopt;
   const Eigen::Vector3d& n = plane.normal;
   const Eigen::Vector3d axis = std::abs(n.x()) < 0.6 ? Eigen::Vector3d::UnitX()
                                : std::abs(n.y()) < 0.6 ? Eigen::Vector3d::UnitY()
@@ -79,7 +74,7 @@ std::vector<std::array<Eigen::Vector2d, 3>> triangles_2d(const TriMesh& mesh, co
   for (TriMesh::FaceHandle f : mesh.faces()) {
     std::array<Eigen::Vector2d, 3> t;
     int k = 0;
-    for (TriMesh::VertexHandle v : mesh.fv_range(f)) t[k++] = plane.to_2d(at(mesh, v));
+    for (TriMesh::VertexHandle v : mesh.fv_range(f)) t[k++] = plane.to_2d(vertex_point(mesh, v));
     out.push_back(t);
   }
   return out;
@@ -106,8 +101,8 @@ bool on_boundary(const TriMesh& mesh, const PlaneFrame& plane, const Eigen::Vect
                  const Eigen::Vector2d& q, double tolerance_m) {
   for (TriMesh::HalfedgeHandle h : mesh.halfedges()) {
     if (!mesh.is_boundary(h)) continue;
-    const Eigen::Vector2d a = plane.to_2d(at(mesh, mesh.from_vertex_handle(h)));
-    const Eigen::Vector2d b = plane.to_2d(at(mesh, mesh.to_vertex_handle(h)));
+    const Eigen::Vector2d a = plane.to_2d(vertex_point(mesh, mesh.from_vertex_handle(h)));
+    const Eigen::Vector2d b = plane.to_2d(vertex_point(mesh, mesh.to_vertex_handle(h)));
     const Eigen::Vector2d d = b - a;
     const double length = d.norm();
     if (length == 0.0) continue;
@@ -137,7 +132,7 @@ std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, 
     const TriMesh& other = clean[t];
     for (TriMesh::EdgeHandle e : other.edges()) {
       const TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
-      const Eigen::Vector3d p = at(other, other.from_vertex_handle(h)), q = at(other, other.to_vertex_handle(h));
+      const Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
       if (!(std::abs(plane->height(p)) <= tolerance_m && std::abs(plane->height(q)) <= tolerance_m)) continue;
       if ((p - q).norm() <= tolerance_m) continue;
       bool leaves = false;
@@ -182,8 +177,8 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
   };
   for (TriMesh::HalfedgeHandle h : clean.halfedges())
     if (clean.is_boundary(h))
-      cdt.insert_constraint(point(at(clean, clean.from_vertex_handle(h))),
-                            point(at(clean, clean.to_vertex_handle(h))));
+      cdt.insert_constraint(point(vertex_point(clean, clean.from_vertex_handle(h))),
+                            point(vertex_point(clean, clean.to_vertex_handle(h))));
   for (const Segment& s : segments) cdt.insert_constraint(point(s[0]), point(s[1]));
   CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, target_edge_m));
 

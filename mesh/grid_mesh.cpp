@@ -20,11 +20,6 @@ namespace {
 
 using VertexHandle = TriMesh::VertexHandle;
 
-Eigen::Vector3d at(const TriMesh& mesh, VertexHandle v) {
-  const TriMesh::Point& p = mesh.point(v);
-  return {p[0], p[1], p[2]};
-}
-
 /// A quadrilateral of two input triangles, corners counter-clockwise about the faces' normal;
 /// side k runs from corner k to corner k + 1 and belongs to chord class side_class[k].
 struct Quad {
@@ -39,11 +34,6 @@ struct QuadLayout {
   std::vector<double> class_length_m;  // longest side of each class
 };
 
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
 /// Corners (a, d, b, c) of the quad made by face f = (a, b, c) and the face g = (b, a, d) across
 /// f's halfedge a->b, when the two are nearly coplanar (normals within 1 degree), the quad is
 /// convex and no corner angle is below asin(0.3) = 17 degrees (no sliver cells). A quad that is
@@ -57,13 +47,13 @@ std::optional<std::array<VertexHandle, 4>> quad_across(const TriMesh& mesh,
   const VertexHandle c = mesh.to_vertex_handle(mesh.next_halfedge_handle(h));
   const VertexHandle d = mesh.to_vertex_handle(mesh.next_halfedge_handle(o));
   const std::array<VertexHandle, 4> q{a, d, b, c};
-  const Eigen::Vector3d n = (at(mesh, b) - at(mesh, a)).cross(at(mesh, c) - at(mesh, a)).normalized();
-  const Eigen::Vector3d m = (at(mesh, a) - at(mesh, b)).cross(at(mesh, d) - at(mesh, b)).normalized();
+  const Eigen::Vector3d n = (vertex_point(mesh, b) - vertex_point(mesh, a)).cross(vertex_point(mesh, c) - vertex_point(mesh, a)).normalized();
+  const Eigen::Vector3d m = (vertex_point(mesh, a) - vertex_point(mesh, b)).cross(vertex_point(mesh, d) - vertex_point(mesh, b)).normalized();
   if (!(n.dot(m) >= std::cos(std::numbers::pi / 180.0))) return std::nullopt;
   for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d p = at(mesh, q[k]);
-    const Eigen::Vector3d to_next = at(mesh, q[(k + 1) % 4]) - p;
-    const Eigen::Vector3d to_prev = at(mesh, q[(k + 3) % 4]) - p;
+    const Eigen::Vector3d p = vertex_point(mesh, q[k]);
+    const Eigen::Vector3d to_next = vertex_point(mesh, q[(k + 1) % 4]) - p;
+    const Eigen::Vector3d to_prev = vertex_point(mesh, q[(k + 3) % 4]) - p;
     // Convex with counter-clockwise corners: every corner turns left about n (for a bent
     // quad, about f's normal, which is within 1 degree of g's).
     if (!(to_next.cross(to_prev).dot(n) >= 0.3 * to_next.norm() * to_prev.norm()))
@@ -83,7 +73,7 @@ std::optional<QuadLayout> quad_layout(const TriMesh& mesh) {
     std::vector<TriMesh::HalfedgeHandle> sides;
     for (TriMesh::HalfedgeHandle h : mesh.fh_range(f)) sides.push_back(h);
     auto length = [&](TriMesh::HalfedgeHandle h) {
-      return (at(mesh, mesh.to_vertex_handle(h)) - at(mesh, mesh.from_vertex_handle(h))).norm();
+      return (vertex_point(mesh, mesh.to_vertex_handle(h)) - vertex_point(mesh, mesh.from_vertex_handle(h))).norm();
     };
     std::stable_sort(sides.begin(), sides.end(),
                      [&](auto x, auto y) { return length(x) > length(y); });
@@ -106,7 +96,7 @@ std::optional<QuadLayout> quad_layout(const TriMesh& mesh) {
   auto side_of = [&](VertexHandle u, VertexHandle v) {
     const std::pair<int, int> key = std::minmax(u.idx(), v.idx());  // a copy: minmax returns references
     const auto [it, added] = side_index.emplace(key, static_cast<int>(side_length.size()));
-    if (added) side_length.push_back((at(mesh, u) - at(mesh, v)).norm());
+    if (added) side_length.push_back((vertex_point(mesh, u) - vertex_point(mesh, v)).norm());
     return it->second;
   };
   std::vector<std::array<int, 4>> quad_sides;
@@ -172,7 +162,7 @@ std::optional<TriMesh> build_grid(const TriMesh& mesh, const QuadLayout& layout,
     const bool forward = u.idx() < v.idx();
     auto [it, added] = side_points.try_emplace(std::minmax(u.idx(), v.idx()));
     if (added) {
-      const Eigen::Vector3d p = at(mesh, forward ? u : v), q = at(mesh, forward ? v : u);
+      const Eigen::Vector3d p = vertex_point(mesh, forward ? u : v), q = vertex_point(mesh, forward ? v : u);
       for (long i = 1; i < count; ++i) {
         const Eigen::Vector3d x = p + (q - p) * (static_cast<double>(i) / count);
         it->second.push_back(grid.add_vertex({x.x(), x.y(), x.z()}));
@@ -183,7 +173,7 @@ std::optional<TriMesh> build_grid(const TriMesh& mesh, const QuadLayout& layout,
   for (const Quad& q : layout.quads) {
     const long nu = n[q.side_class[0]], nv = n[q.side_class[1]];
     const auto& [a, d, b, c] = q.corner;  // u runs a->d (and c->b), v runs a->c (and d->b)
-    const Eigen::Vector3d pa = at(mesh, a), pd = at(mesh, d), pb = at(mesh, b), pc = at(mesh, c);
+    const Eigen::Vector3d pa = vertex_point(mesh, a), pd = vertex_point(mesh, d), pb = vertex_point(mesh, b), pc = vertex_point(mesh, c);
     std::vector<VertexHandle> node((nu + 1) * (nv + 1));
     for (long j = 0; j <= nv; ++j)
       for (long i = 0; i <= nu; ++i) {

@@ -1,4 +1,5 @@
 #include "mesh/mesh_cleanup.hpp"
+#include "mesh/geometric_range.hpp"
 
 #include <algorithm>
 #include <array>
@@ -56,8 +57,7 @@ class PointWelder {
 Eigen::Vector3d to_eigen(const TriMesh::Point& p) { return {p[0], p[1], p[2]}; }
 
 double bounding_diagonal(const TriMesh& mesh) {
-  Eigen::AlignedBox3d box;
-  for (TriMesh::VertexHandle v : mesh.vertices()) box.extend(to_eigen(mesh.point(v)));
+  const Eigen::AlignedBox3d box = mesh_bounds(mesh);
   return box.isEmpty() ? 0.0 : box.diagonal().norm();
 }
 
@@ -65,12 +65,16 @@ Eigen::Vector3d area_vector(const std::array<Eigen::Vector3d, 3>& p) {
   return 0.5 * (p[1] - p[0]).cross(p[2] - p[0]);
 }
 
+}  // namespace
+
 int find_root(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
   return i;
 }
 
-}  // namespace
+Eigen::Vector3d vertex_point(const TriMesh& mesh, TriMesh::VertexHandle v) {
+  return to_eigen(mesh.point(v));
+}
 
 std::array<Eigen::Vector3d, 3> face_points(const TriMesh& mesh, TriMesh::FaceHandle f) {
   auto fv = mesh.cfv_iter(f);

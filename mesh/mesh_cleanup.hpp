@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "mesh/patch_mesh.hpp"
 #include "mesh/tri_mesh.hpp"
@@ -30,6 +31,12 @@ TriMesh split_vertices_along(const TriMesh& mesh,
 
 /// Sum of the triangle areas of mesh, m^2.
 double mesh_area(const TriMesh& mesh);
+
+/// Position of vertex v, m.
+Eigen::Vector3d vertex_point(const TriMesh& mesh, TriMesh::VertexHandle v);
+
+/// Root of i in a union-find forest (parent[i] == i at roots), halving the path on the way.
+int find_root(std::vector<int>& parent, int i);
 
 /// The three vertex positions of face f, m.
 std::array<Eigen::Vector3d, 3> face_points(const TriMesh& mesh, TriMesh::FaceHandle f);
