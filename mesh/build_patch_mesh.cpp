@@ -69,7 +69,9 @@ TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& 
 }
 
 /// Per surface, its contact segments (contact_mesh.hpp) when options.contacts; the tolerance
-/// is 1e-5 of the scene's bounding-box diagonal (0.01 mm in a 1 m box).
+/// is 1e-5 of the scene's bounding-box diagonal (0.01 mm in a 1 m box). Overlays count up to
+/// 1e-3 of it (1 mm), the solver's default smallest element: the penumbra of a gap that
+/// narrow is below what any element resolves, so the outline is a sharp shadow line.
 std::vector<std::vector<Segment>> all_contacts(const std::vector<TriMesh>& clean,
                                                const MeshingOptions& options) {
   std::vector<std::vector<Segment>> contacts(clean.size());
@@ -79,7 +81,7 @@ std::vector<std::vector<Segment>> all_contacts(const std::vector<TriMesh>& clean
   if (box.isEmpty()) return contacts;
   const double tolerance = 1e-5 * box.diagonal().norm();
   tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {
-    contacts[s] = contact_segments(clean, static_cast<int>(s), tolerance);
+    contacts[s] = contact_segments(clean, static_cast<int>(s), tolerance, 100.0 * tolerance);
   });
   return contacts;
 }

@@ -113,9 +113,39 @@ bool on_boundary(const TriMesh& mesh, const PlaneFrame& plane, const Eigen::Vect
   return false;
 }
 
+/// Overlay: a planar surface parallel to the plane (within 1 degree) whose every vertex lies
+/// more than tolerance_m and at most gap_m off it (a lamp panel 0.1 mm below the ceiling)
+/// hides the part of the plane under it. Its outline's edges inside surface, and not along
+/// surface's boundary, are appended to segments.
+template <typename Inside>
+void add_overlay_outline(const TriMesh& surface, const PlaneFrame& plane, const TriMesh& other,
+                         double tolerance_m, double gap_m, const Inside& inside,
+                         std::vector<Segment>& segments) {
+  if (!(gap_m > tolerance_m) || other.n_faces() == 0) return;
+  for (TriMesh::VertexHandle v : other.vertices()) {
+    const double h = std::abs(plane.height(vertex_point(other, v)));
+    if (!(h > tolerance_m && h <= gap_m)) return;
+  }
+  for (TriMesh::FaceHandle f : other.faces()) {
+    const auto [a, b, c] = face_points(other, f);
+    if (!(std::abs((b - a).cross(c - a).normalized().dot(plane.normal)) >= std::cos(std::numbers::pi / 180.0)))
+      return;
+  }
+  for (TriMesh::HalfedgeHandle h : other.halfedges()) {
+    if (!other.is_boundary(h)) continue;
+    const Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)),
+                          q = vertex_point(other, other.to_vertex_handle(h));
+    const Eigen::Vector2d p2 = plane.to_2d(p), q2 = plane.to_2d(q);
+    if ((p2 - q2).norm() <= tolerance_m) continue;
+    if (!inside(p2) || !inside(q2) || on_boundary(surface, plane, p2, q2, tolerance_m)) continue;
+    segments.push_back({plane.to_3d(p2.x(), p2.y()), plane.to_3d(q2.x(), q2.y())});
+  }
+}
+
 }  // namespace
 
-std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m) {
+std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
+                                      double overlay_gap_m) {
   const TriMesh& surface = clean[s];
   if (surface.n_faces() == 0 || surface.n_faces() > max_input_triangles) return {};
   const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
@@ -148,6 +178,7 @@ std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, 
       if (!inside(p2) || !inside(q2) || on_boundary(surface, *plane, p2, q2, tolerance_m)) continue;
       segments.push_back({p, q});
     }
+    add_overlay_outline(surface, *plane, other, tolerance_m, overlay_gap_m, inside, segments);
   }
   return segments;
 }

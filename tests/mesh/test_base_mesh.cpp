@@ -140,6 +140,31 @@ TEST(ContactMesh, FindsTheFootprintOfABlockNotTheFootOfAWall) {
   EXPECT_TRUE(contact_segments({surfaces[0], welded(rug)}, 0, 1e-6).empty());
 }
 
+TEST(ContactMesh, FindsTheOutlineOfAPanelJustBelowTheCeiling) {
+  TriMesh ceiling, panel;  // ceiling at y = 1 facing down; a lamp panel under it facing down
+  add_quad(ceiling, {0, 1, 0}, {2, 1, 0}, {2, 1, 2}, {0, 1, 2});
+  const auto panel_at = [](double gap) {
+    TriMesh p;
+    const double y = 1 - gap;
+    add_quad(p, {0.8, y, 0.8}, {1.2, y, 0.8}, {1.2, y, 1.3}, {0.8, y, 1.3});
+    return welded(p);
+  };
+  // Gap limits as all_contacts sets them for a 1 m scene: 1e-5 and 1e-3 m.
+  const std::vector<Segment> outline = contact_segments({welded(ceiling), panel_at(1e-4)}, 0, 1e-5, 1e-3);
+  ASSERT_EQ(outline.size(), 4u);
+  double length = 0.0;
+  for (const Segment& s : outline) {
+    EXPECT_NEAR(s[0].y(), 1.0, 1e-12) << "projected into the ceiling's plane";
+    EXPECT_NEAR(s[1].y(), 1.0, 1e-12);
+    length += (s[0] - s[1]).norm();
+  }
+  EXPECT_NEAR(length, 1.8, 1e-12);
+  EXPECT_TRUE(contact_segments({welded(ceiling), panel_at(0.05)}, 0, 1e-5, 1e-3).empty())
+      << "5 cm below: a lamp that lights the ceiling around it, not an overlay";
+  EXPECT_TRUE(contact_segments({welded(ceiling), panel_at(1e-4)}, 0, 1e-5).empty())
+      << "no overlay gap given";
+}
+
 TEST(ContactMesh, NoElementCrossesTheFootprintAndNoVertexIsShared) {
   const std::vector<TriMesh> surfaces = room();
   const auto mesh = contact_mesh(surfaces[0], contact_segments(surfaces, 0, 1e-6), 0.1, 1000000);
