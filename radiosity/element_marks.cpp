@@ -21,16 +21,25 @@ double diagonal(const PatchMesh& mesh, int f) {
 
 std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 std::span<const double> radiosity,
-                                                double threshold, double min_diagonal_m) {
+                                                double threshold, double min_diagonal_m,
+                                                std::span<const double> within) {
   const std::vector<std::array<int, 3>> neighbours = edge_neighbours(mesh);
   std::vector<unsigned char> marks(mesh.face_count(), 0);
   for (int f = 0; f < mesh.face_count(); ++f) {
     double jump = 0.0;
     for (int g : neighbours[f])
       if (g >= 0) jump = std::max(jump, std::abs(radiosity[f] - radiosity[g]));
+    if (!within.empty()) jump = std::max(jump, within[f]);
     marks[f] = jump > threshold && diagonal(mesh, f) >= min_diagonal_m;
   }
   return marks;
+}
+
+std::vector<double> variation_across(const PatchMesh& mesh, std::span<const double> gradient,
+                                     std::span<const double> reflectance) {
+  std::vector<double> out(mesh.face_count(), 0.0);
+  for (int f = 0; f < mesh.face_count(); ++f) out[f] = reflectance[f] * gradient[f] * diagonal(mesh, f);
+  return out;
 }
 
 }  // namespace relrad

@@ -15,8 +15,18 @@ class PatchMesh;
 /// its neighbours (Cohen et al. 1986's adaptive subdivision), so marking large jumps puts
 /// elements where the light varies (shadow edges, contacts, near lamps) and leaves smooth
 /// regions alone. Neighbours meet only within a surface and never across a crease.
+/// within (per face, or empty): an estimate of the radiosity's variation across the face
+/// itself (W m^-2, e.g. reflectance x irradiance gradient x diagonal); a face is also marked
+/// when it exceeds threshold, so a smooth falloff over a surface of one or two elements, whose
+/// neighbours show no jump, is still resolved.
 std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 std::span<const double> radiosity,
-                                                double threshold, double min_diagonal_m);
+                                                double threshold, double min_diagonal_m,
+                                                std::span<const double> within = {});
+
+/// Per face: reflectance[f] x gradient[f] (W m^-3) x its bounding-box diagonal (m), the
+/// variation of its reflected radiosity across it, W m^-2 (the `within` of the marks above).
+std::vector<double> variation_across(const PatchMesh& mesh, std::span<const double> gradient,
+                                     std::span<const double> reflectance);
 
 }  // namespace relrad

@@ -86,6 +86,41 @@ double LinkTransport::projected(int n, const Eigen::Vector3d& u) const {
   return open > 1e-9 * std::abs(all) ? open : all;
 }
 
+std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b, int patches) const {
+  const int nodes = m_tree.node_count();
+  std::vector<double> bsum(nodes, 0.0);
+  for (int n = nodes - 1; n >= 0; --n) {  // children first: area-weighted node means
+    const ClusterNode& node = m_tree.node(n);
+    if (node.leaf()) {
+      for (int k = 0; k < m_bins; ++k) bsum[n] += static_cast<double>(m_width[k]) * b(node.patch, k);
+    } else if (node.area > 0.0) {
+      for (int c : node.child) bsum[n] += m_tree.node(c).area * bsum[c] / node.area;
+    }
+  }
+  std::vector<Eigen::Vector3d> total(nodes, Eigen::Vector3d::Zero());
+  tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
+    for (int n = r.begin(); n != r.end(); ++n) {
+      if (m_vec[n] >= 0) continue;  // a non-flat receiver's irradiance has no one plane
+      for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l)
+        total[n] += m_links.factor[l] * bsum[m_links.source[l]] * kernel_gradient(n, m_links.source[l]);
+    }
+  });
+  std::vector<double> out(patches, 0.0);
+  for (int n = 0; n < nodes; ++n) {  // parents first: a flat node's light reaches its parts
+    const ClusterNode& node = m_tree.node(n);
+    if (node.leaf()) {
+      if (node.patch >= 0 && node.patch < patches) out[node.patch] = total[n].norm();
+      continue;
+    }
+    if (m_vec[n] >= 0) continue;
+    for (int c : node.child) {
+      const Eigen::Vector3d& axis = m_tree.node(c).axis;
+      total[c] += total[n] - axis * axis.dot(total[n]);
+    }
+  }
+  return out;
+}
+
 void LinkTransport::apply(const RowMatrix& b, RowMatrix& h) {
   pull(b);
   gather();

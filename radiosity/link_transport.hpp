@@ -38,6 +38,13 @@ class LinkTransport {
   /// Deterministic for any thread count.
   void apply(const RowMatrix& b, RowMatrix& h);
 
+  /// Per patch (patches entries), the magnitude (W m^-3) of the in-plane gradient of its
+  /// bin-summed irradiance under radiosity b, as the links reaching it and its flat ancestors
+  /// give it: per link, the link's irradiance times kernel_gradient. It sees the smooth falloff
+  /// across an element that no neighbour's value shows yet (one element on a block's top), not
+  /// shadows, which the jumps between neighbours find.
+  std::vector<double> patch_irradiance_gradient(const RowMatrix& b, int patches) const;
+
  private:
   void pull(const RowMatrix& b);
   void gather();

@@ -206,7 +206,8 @@ double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
 /// measured on this mesh.
 void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOptions& options,
                  int round, RowMatrix& b, RowMatrix& h, SolverReport& report, Exits* exits,
-                 const std::function<void(const char*, double)>& progress) {
+                 const std::function<void(const char*, double)>& progress,
+                 std::vector<double>* gradient = nullptr) {
   const PatchMesh& mesh = scene.mesh;
   const int n = mesh.face_count();
   const auto t_setup = Clock::now();
@@ -265,6 +266,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     if (!last) pass_options.tolerance = std::max(options.tolerance, 1e-2);
     iterate(scene, binned, transport, pass_options, !last, b, h, report,
             [&](double f) { progress(solve.c_str(), f); });
+    if (last && gradient) *gradient = transport.patch_irradiance_gradient(b, n);
     report.solve_seconds += seconds_since(t_solve);
   }
   if (exits && options.escape_rays > 0) {
@@ -272,6 +274,23 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     for (int i = 0; i < n; ++i) power[i] *= mesh.area(i);
     *exits = exit_fractions(mesh, engine, options.escape_rays, power, options.seed);
   }
+}
+
+/// Per patch, its reflectance weighted by its bin-summed irradiance h (bin widths as weights):
+/// what turns an irradiance variation into a reflected-radiosity one. 0 where nothing arrives.
+std::vector<double> effective_reflectance(const Scene& scene, const BinnedScene& binned,
+                                          const RowMatrix& h) {
+  std::vector<double> out(scene.mesh.face_count(), 0.0);
+  for (int f = 0; f < scene.mesh.face_count(); ++f) {
+    double in = 0.0, reflected = 0.0;
+    for (int k = 0; k < h.cols(); ++k) {
+      const double e = static_cast<double>(binned.width[k]) * h(f, k);
+      in += e;
+      reflected += e * binned.rho(scene.mesh.material(f), k);
+    }
+    out[f] = in > 0.0 ? reflected / in : 0.0;
+  }
+  return out;
 }
 
 /// Diagonal of the mesh's bounding box, m.
@@ -327,12 +346,17 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
                         scene.mesh.face_count() < options.max_elements;
       const bool final_pass = !more || options.round_epsilon_factor == 1.0;
       // Exits (escaped and back-absorbed power, for the report) only where the solve may end.
+      std::vector<double> gradient;
       solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report,
-                  final_pass ? &exits : nullptr, progress);
+                  final_pass ? &exits : nullptr, progress,
+                  more && options.gradient_marks ? &gradient : nullptr);
       if (!more) break;
+      const std::vector<double> within =
+          gradient.empty() ? std::vector<double>{}
+                           : variation_across(scene.mesh, gradient, effective_reflectance(scene, binned, h));
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
           scene.mesh, bin_sums(b, binned.width), options.element_epsilon * reference_radiosity(scene, binned),
-          options.min_element_for(scene_diagonal(scene.mesh)));
+          options.min_element_for(scene_diagonal(scene.mesh)), within);
       const auto marked = std::count(marks.begin(), marks.end(), 1);
       if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) {
         if (!final_pass) solve_round(scene, binned, options, round + 1, b, h, report, &exits,

@@ -58,6 +58,10 @@ struct SolverOptions {
   /// The jump that splits an element, relative to the scene's mean radiosity (the scale of
   /// refine_epsilon too). Below 0 every element is split each round (uniform subdivision).
   double element_epsilon = 0.05;
+  /// Also split elements whose own radiosity varies across them by more than the jump
+  /// (reflectance x irradiance gradient of their links x diagonal, LinkTransport::
+  /// patch_irradiance_gradient): a falloff on a surface too coarse for its neighbours to show.
+  bool gradient_marks = true;
   /// Link threshold of the rounds before the last, as a multiple of refine_epsilon: they only
   /// decide where to split.
   double round_epsilon_factor = 4.0;
