@@ -93,23 +93,44 @@ namespace {
 
 using Corners = std::array<Eigen::Vector3d, 3>;
 
-// Adds the 3-point rule over the 4^level midpoint-subdivision cells of c to sum, in the order
-// of the cells' subdivision paths; recursion on the stack instead of a cell list per call.
-void add_cells(const Corners& c, int level, const Eigen::Vector3d& n, const Corners& src,
-               double& sum) {
-  if (level == 0) {
+// The source triangle with what the cell test needs: centroid, unit normal, radius (m).
+struct Source {
+  Corners v;
+  Eigen::Vector3d centroid, unit_normal;
+  double radius;
+};
+
+// Lower bound of the distance (m) from p to the source triangle: its plane's distance, or the
+// distance to its centroid less its radius.
+double distance_bound(const Eigen::Vector3d& p, const Source& s) {
+  const Eigen::Vector3d d = p - s.centroid;
+  return std::max(std::abs(s.unit_normal.dot(d)), d.norm() - s.radius);
+}
+
+// Adds weight x the 3-point rule of cell c to sum, or splits c at its midpoints (up to depth
+// more times) while the source is closer than twice the cell's radius: the point-to-triangle
+// form factor varies over a cell on the scale of its distance to the source, so only the cells
+// along a shared edge or a close approach need the fine levels (a uniform 4^level rule spent
+// 192 evaluations on every touching pair). Cells in the order of their subdivision paths.
+void add_cells(const Corners& c, int depth, const Eigen::Vector3d& n, const Source& src,
+               double weight, double& sum) {
+  const Eigen::Vector3d m = (c[0] + c[1] + c[2]) / 3.0;
+  const double rc = std::max({(c[0] - m).norm(), (c[1] - m).norm(), (c[2] - m).norm()});
+  if (depth == 0 || distance_bound(m, src) > 2.0 * rc) {
+    double cell = 0.0;
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d p = (4.0 * c[k] + c[(k + 1) % 3] + c[(k + 2) % 3]) / 6.0;
-      sum += point_triangle_form_factor(p, n, src[0], src[1], src[2]);
+      cell += point_triangle_form_factor(p, n, src.v[0], src.v[1], src.v[2]);
     }
+    sum += weight * cell / 3.0;
     return;
   }
   const Eigen::Vector3d m01 = 0.5 * (c[0] + c[1]), m12 = 0.5 * (c[1] + c[2]),
                         m20 = 0.5 * (c[2] + c[0]);
-  add_cells({c[0], m01, m20}, level - 1, n, src, sum);
-  add_cells({m01, c[1], m12}, level - 1, n, src, sum);
-  add_cells({m20, m12, c[2]}, level - 1, n, src, sum);
-  add_cells({m01, m12, m20}, level - 1, n, src, sum);
+  add_cells({c[0], m01, m20}, depth - 1, n, src, weight / 4, sum);
+  add_cells({m01, c[1], m12}, depth - 1, n, src, weight / 4, sum);
+  add_cells({m20, m12, c[2]}, depth - 1, n, src, weight / 4, sum);
+  add_cells({m01, m12, m20}, depth - 1, n, src, weight / 4, sum);
 }
 
 }  // namespace
@@ -123,9 +144,10 @@ double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int lev
                                       src[2]);
   // Per cell the 3-point interior rule (barycentrics 2/3, 1/6, 1/6), exact for quadratics:
   // one order above the centroid rule, which left 1-2 % reciprocity gaps at moderate distance.
+  Source s{src, mesh.centroid(j), mesh.normal(j), patch_radius(mesh, j)};
   double sum = 0.0;
-  add_cells(recv, level, n, src, sum);
-  return sum / static_cast<double>(3 << (2 * level));
+  add_cells(recv, level, n, s, 1.0, sum);
+  return sum;
 }
 
 double patch_form_factor(const PatchMesh& mesh, const RayEngine& engine, int i, int j, int rays,
