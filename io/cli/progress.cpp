@@ -61,6 +61,22 @@ void ProgressBar::update(const std::string& phase, double fraction) {
   draw(now);
 }
 
+void ProgressBar::replan(std::vector<ProgressStep> steps) {
+  std::lock_guard lock(m_mutex);
+  if (m_plan.empty()) return;
+  const double start = m_before[m_step + 1];
+  m_plan.resize(m_step + 1);
+  m_before.resize(m_step + 2);
+  double total = 0.0, sum = 0.0;
+  for (const ProgressStep& s : steps) total += std::max(s.weight, 0.0);
+  for (ProgressStep& s : steps) {
+    sum += std::max(s.weight, 0.0);
+    m_before.push_back(total > 0 ? start + (1.0 - start) * sum / total : start);
+    m_plan.push_back(std::move(s));
+  }
+  m_before.back() = 1.0;
+}
+
 void ProgressBar::draw(std::chrono::steady_clock::time_point now) {
   m_last_draw = now;
   const double elapsed = std::chrono::duration<double>(now - m_start).count();

@@ -35,6 +35,10 @@ class ProgressBar {
   /// the next step of that name (steps skipped count as done); a phase the plan lacks keeps the
   /// bar where it is, under the new name.
   void update(const std::string& phase, double fraction);
+  /// Replace the steps after the current one with steps (their shares spread over what is
+  /// left of the bar): for a plan that becomes known only once the work has started (a scene
+  /// file's own solver settings, read after the bar began with "meshing").
+  void replan(std::vector<ProgressStep> steps);
   /// End the line drawn so far, so that other text can follow on stderr; the next update
   /// draws the bar again below it.
   void pause();

@@ -104,8 +104,8 @@ int run_solve(const SolveArgs& args) {
       items.push_back(std::move(item));
     check_memory("solving " + args.scene.string(), items);
   };
-  // The bar's plan follows the command line's rounds; a scene file's "solver" rounds that differ
-  // keep the bar at its last step through the rounds the plan lacks.
+  // The bar starts from the command line's settings; the scene file's "solver" section, read
+  // with the scene, replans what follows the meshing.
   ProgressBar progress(args.quiet, solve_plan(args.solver));
   progress.update("meshing", 0.0);
   Scene scene = load_scene(args.scene, diagnostics, limits,
@@ -118,6 +118,11 @@ int run_solve(const SolveArgs& args) {
     const auto it = args.accuracy_options.find(key);
     return it != args.accuracy_options.end() && it->second->count() > 0;
   });
+  if (options.refine_rounds != args.solver.refine_rounds ||
+      options.refine_passes != args.solver.refine_passes) {
+    std::vector<ProgressStep> plan = solve_plan(options);
+    progress.replan(std::vector<ProgressStep>(plan.begin() + 1, plan.end()));  // after meshing
+  }
   check_memory("solving " + args.scene.string(),
                solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
                             options.refine_epsilon));

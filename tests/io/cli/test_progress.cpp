@@ -44,6 +44,22 @@ TEST(ProgressBar, PhasesOfAPlanAddUpToOneMonotoneFraction) {
   EXPECT_DOUBLE_EQ(again.overall(), 0.6);
 }
 
+TEST(ProgressBar, ReplanSpreadsTheNewStepsOverWhatIsLeft) {
+  // The solve's bar starts before the scene's own rounds are known: meshing, then one round.
+  ProgressBar bar(true, {{"meshing", 1}, {"form factors", 3}});
+  bar.update("meshing", 1.0);
+  EXPECT_DOUBLE_EQ(bar.overall(), 0.25);
+  bar.replan({{"round 1: form factors", 1}, {"round 2: form factors", 2}});
+  bar.update("round 1: form factors", 1.0);
+  EXPECT_DOUBLE_EQ(bar.overall(), 0.5);
+  bar.update("round 2: form factors", 0.5);
+  EXPECT_DOUBLE_EQ(bar.overall(), 0.75);
+  bar.update("round 2: form factors", 1.0);
+  EXPECT_DOUBLE_EQ(bar.overall(), 1.0);
+  bar.update("form factors", 0.5);  // the old plan's step is gone: the bar stays
+  EXPECT_DOUBLE_EQ(bar.overall(), 1.0);
+}
+
 TEST(ProgressBar, SolveOnATerminalShowsOneRisingBarFromMeshingToWriting) {
   // script(1) gives relrad a terminal; the bar's redraws are separated by carriage returns.
   namespace fs = std::filesystem;
