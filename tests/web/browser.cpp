@@ -172,7 +172,26 @@ Agreement compare_xyz(const XyzImage& a, const XyzImage& b, const std::vector<ch
   for (size_t p = 0; p < mask.size(); ++p) {
     if (!mask[p]) continue;
     ++g.compared;
-    const bool lum = std::fabs(a.y[p] - b.y[p]) <= 0.02 * std::fabs(b.y[p]);
+    bool lum = std::fabs(a.y[p] - b.y[p]) <= 0.02 * std::fabs(b.y[p]);
+    if (!lum && b.width > 2) {
+      // The viewer samples the pixel's centre, relrad view averages 16 jittered samples over
+      // it: where the shading varies within a pixel (elements a few pixels wide, their kinks
+      // and contact lines) the two differ by up to that variation. The centre's value lies
+      // between the 16-sample means of the pixel's neighbours, so within their range (+-2%)
+      // it agrees; away from the image border only.
+      const long x = static_cast<long>(p % b.width), y = static_cast<long>(p / b.width);
+      if (x > 0 && y > 0 && x + 1 < b.width && y + 1 < b.height) {
+        float lo = b.y[p], hi = b.y[p];
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dx = -1; dx <= 1; ++dx) {
+            const float v = b.y[static_cast<size_t>((y + dy) * b.width + x + dx)];
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+          }
+        lum = a.y[p] >= 0.98f * lo && a.y[p] <= 1.02f * hi;
+        g.luminance_by_neighbours += lum;
+      }
+    }
     const double sa = a.x[p] + a.y[p] + a.z[p], sb = b.x[p] + b.y[p] + b.z[p];
     bool chroma = true;
     if (sa > 0.0 && sb > 0.0)
@@ -205,7 +224,8 @@ std::string Agreement::summary() const {
   std::ostringstream s;
   s << both_ok << " of " << compared << " pixels away from silhouettes agree ("
     << 100.0 * fraction() << "%; luminance within 2%: " << luminance_ok
-    << ", xy within 0.01: " << chromaticity_ok << ")";
+    << " (of which within the range of relrad's 3x3 neighbours: " << luminance_by_neighbours
+    << "), xy within 0.01: " << chromaticity_ok << ")";
   return s.str();
 }
 

@@ -62,9 +62,13 @@ std::vector<char> away_from_silhouettes(const std::vector<float>& region, int wi
 /// Y_b and, where both have colour (X + Y + Z > 0), |x_a - x_b| and |y_a - y_b| <= 0.01.
 struct Agreement {
   long compared = 0, luminance_ok = 0, chromaticity_ok = 0, both_ok = 0;
+  long luminance_by_neighbours = 0;  // of luminance_ok: only within the neighbours' range
   double fraction() const { return compared ? double(both_ok) / compared : 0.0; }
   std::string summary() const;
 };
+/// a: the viewer's image (pixel centres), b: relrad view's (its pixels' sample means). A pixel's
+/// luminance agrees within 2% of b's, or within the range of b's 3x3 neighbourhood widened by
+/// 2% (sub-pixel variation, see browser.cpp); xy within 0.01.
 /// failures (optional): per pixel 0 agree or masked, 1 luminance off, 2 xy off, 3 both.
 Agreement compare_xyz(const XyzImage& a, const XyzImage& b, const std::vector<char>& mask,
                       std::vector<unsigned char>* failures = nullptr);
