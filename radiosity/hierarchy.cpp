@@ -32,6 +32,9 @@ struct Candidate {
   long long first = 0;
   int count = 0;
   double cached = -1.0;  // the pair's t from LinkOptions::reuse, or -1
+  // Leaf pairs: the unoccluded form factor over the source's area (m^-2), from the first
+  // sampling, for the penumbra's extra rays; -1 for cluster pairs and before sampling.
+  double unoccluded = -1.0;
 };
 
 // Per ray (or per pair, summed): the transport weights of the two directions, a from b and b
@@ -61,14 +64,17 @@ class Sampler {
   Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
       : m_mesh(mesh), m_tree(tree), m_opt(options) {}
 
-  /// Rays of pair c into rays[c.first, c.first + K) with weights g (m^-2 per ray, see
-  /// Candidate); c.count = rays written.
-  void sample(Candidate& c, Ray* rays, Weights* g) const {
+  /// k_total rays of pair c into rays[0, k_total) with weights g (m^-2 per ray, see
+  /// Candidate, each 1 / k_total of the pair's estimate); c.count = rays written. pass 0 is the
+  /// link's first sampling; pass 1 its penumbra rays, from another stream, reusing
+  /// c.unoccluded.
+  void sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass = 0) const {
     const ClusterNode& a = m_tree.node(c.a);
     const ClusterNode& b = m_tree.node(c.b);
-    const int k_total = std::max(1, m_opt.shadow_rays);
+    k_total = std::max(1, k_total);
     // One mix per number from a per-pair stream key: a pure function of (seed, a, b, k, d).
-    const std::uint64_t stream = mix64(mix64(mix64(m_opt.seed) ^ c.a) ^ c.b);
+    std::uint64_t stream = mix64(mix64(mix64(m_opt.seed) ^ c.a) ^ c.b);
+    if (pass > 0) stream = mix64(stream ^ 0x70656e756d627261ull);  // "penumbra"
     const auto u = [&](int k, int d) {
       return static_cast<double>(mix64(stream ^ (8 * k + d)) >> 11) * 0x1.0p-53;
     };
@@ -78,11 +84,14 @@ class Sampler {
     // areas was tried: deterministic, but its O((r/d)^2) bias broke the 0.5 % furnace check).
     double g_all = -1.0;
     if (a.leaf() && b.leaf()) {
-      const bool a_recv = a.area < b.area || (a.area == b.area && a.patch < b.patch);
-      const int r = a_recv ? a.patch : b.patch, s = a_recv ? b.patch : a.patch;
-      const double f = patch_form_factor_unoccluded(m_mesh, r, s,
-                                                    form_factor_quadrature_level(m_mesh, r, s));
-      g_all = f / (m_mesh.area(s) * k_total);
+      if (pass == 0 || c.unoccluded < 0.0) {
+        const bool a_recv = a.area < b.area || (a.area == b.area && a.patch < b.patch);
+        const int r = a_recv ? a.patch : b.patch, s = a_recv ? b.patch : a.patch;
+        const double f = patch_form_factor_unoccluded(
+            m_mesh, r, s, form_factor_quadrature_level(m_mesh, r, s));
+        c.unoccluded = f / m_mesh.area(s);
+      }
+      g_all = c.unoccluded / k_total;
     }
     if (g_all == 0.0) {
       c.count = 0;
@@ -154,10 +163,78 @@ struct HalfLink {
 struct Scratch {
   std::vector<Ray> slots, rays;
   std::vector<Weights> slot_g, g, t;
-  std::vector<unsigned char> resplit;
+  std::vector<unsigned char> resplit, penumbra;
+  std::vector<std::size_t> partial;  // candidates in a penumbra, in candidate order
+  std::vector<Candidate> extra;      // their penumbra sampling (first, count into rays2)
+  std::vector<Ray> slots2, rays2;
+  std::vector<Weights> slot_g2, g2;
+  std::vector<unsigned char> hit2;
   std::vector<unsigned char> hit;
   std::vector<std::size_t> at;
 };
+
+/// Penumbra rays: every candidate whose first rays were partly blocked (scratch.penumbra)
+/// and that is not split for its visibility gets `extra` more rays from another stream; its
+/// t becomes the mean over all k_total + extra rays (each batch's weights are normalised to
+/// its own count). One parallel batch, fixed positions: deterministic.
+void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
+                       const std::vector<Candidate>& block, int k_total, int extra,
+                       LinkSet& links, Scratch& scratch) {
+  if (extra <= 0) return;
+  scratch.partial.clear();
+  for (std::size_t c = 0; c < block.size(); ++c)
+    if (scratch.penumbra[c] && !scratch.resplit[c] && block[c].cached < 0.0) scratch.partial.push_back(c);
+  const std::size_t m = scratch.partial.size();
+  if (m == 0) return;
+  const std::size_t slots = m * static_cast<std::size_t>(extra);
+  if (scratch.slots2.size() < slots) {
+    scratch.slots2.resize(slots);
+    scratch.slot_g2.resize(slots);
+    scratch.rays2.resize(slots);
+    scratch.g2.resize(slots);
+    scratch.hit2.resize(slots);
+  }
+  scratch.extra.resize(m);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      scratch.extra[i] = block[scratch.partial[i]];
+      sampler.sample(scratch.extra[i], &scratch.slots2[i * extra], &scratch.slot_g2[i * extra], extra, 1);
+    }
+  });
+  long long total = 0;
+  for (Candidate& c : scratch.extra) {
+    c.first = total;
+    total += c.count;
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      for (int k = 0; k < scratch.extra[i].count; ++k) {
+        scratch.rays2[scratch.extra[i].first + k] = scratch.slots2[i * extra + k];
+        scratch.g2[scratch.extra[i].first + k] = scratch.slot_g2[i * extra + k];
+      }
+  });
+  const auto t_vis = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<long long>(0, total, 1024), [&](const tbb::blocked_range<long long>& r) {
+    engine.occluded(std::span<const Ray>(&scratch.rays2[r.begin()], r.size()),
+                    std::span<unsigned char>(&scratch.hit2[r.begin()], r.size()));
+  });
+  links.visibility_seconds += std::chrono::duration<double>(Clock::now() - t_vis).count();
+  links.rays += total;
+  const double w1 = static_cast<double>(k_total) / (k_total + extra), w2 = 1.0 - w1;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Candidate& c = scratch.extra[i];
+      Weights t;
+      for (int k = 0; k < c.count; ++k)
+        if (!scratch.hit2[c.first + k]) {
+          t.ab += scratch.g2[c.first + k].ab;
+          t.ba += scratch.g2[c.first + k].ba;
+        }
+      Weights& first = scratch.t[scratch.partial[i]];
+      first = {w1 * first.ab + w2 * t.ab, w1 * first.ba + w2 * t.ba};
+    }
+  });
+}
 
 /// Rays for a block of candidates, cast in one parallel batch; appends the two directed links
 /// of every pair with a nonzero form factor. Every parallel step writes fixed positions.
@@ -165,7 +242,8 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                   std::vector<Candidate>& block, int k_total, std::vector<HalfLink>& out,
                   LinkSet& links, Scratch& scratch,
                   bool keep, std::vector<std::pair<std::uint64_t, double>>& cache,
-                  const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again) {
+                  const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again,
+                  int penumbra_rays) {
   const std::size_t n = block.size();
   if (scratch.slots.size() < n * k_total) {
     scratch.slots.resize(n * k_total);
@@ -176,12 +254,13 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   }
   if (scratch.t.size() < n) scratch.t.resize(n);
   if (scratch.resplit.size() < n) scratch.resplit.resize(n);
+  if (scratch.penumbra.size() < n) scratch.penumbra.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c)
                         if (block[c].cached < 0.0)
                           sampler.sample(block[c], &scratch.slots[c * k_total],
-                                         &scratch.slot_g[c * k_total]);
+                                         &scratch.slot_g[c * k_total], k_total);
                     });
   long long total = 0;
   for (Candidate& c : block) {
@@ -223,6 +302,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                             ++blocked;
                           }
                         scratch.t[c] = t;
+                        scratch.penumbra[c] = blocked > 0 && blocked < block[c].count;
                         const bool cluster = !(tree.node(block[c].a).leaf() &&
                                                tree.node(block[c].b).leaf());
                         scratch.resplit[c] =
@@ -231,6 +311,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                             oracle.pair_error(block[c].a, block[c].b) > visibility_limit;
                       }
                     });
+  add_penumbra_rays(sampler, engine, block, k_total, penumbra_rays, links, scratch);
   // Output slots: two half-links per pair with a nonzero form factor, in candidate order.
   const std::size_t base = out.size(), cache_base = cache.size();
   std::size_t count = 0;
@@ -318,7 +399,8 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                           }
                         });
       finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
-                   options.keep_pairs, links.pairs.entries, oracle, limit, again);
+                   options.keep_pairs, links.pairs.entries, oracle, limit, again,
+                   options.penumbra_rays);
       if (progress && round == 0) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
     }
     // Pairs split for their visibility go back through the oracle as their children.

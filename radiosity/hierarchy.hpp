@@ -54,6 +54,12 @@ struct LinkOptions {
   std::span<const double> node_mean_radiosity;
   /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
+  /// Rays added to a link whose shadow rays are partly blocked (a penumbra): its visibility is
+  /// then estimated from shadow_rays + penumbra_rays rays. Small elements in a penumbra each
+  /// carry their own 4-ray estimate (up to 25% noise at half visibility), which shows as
+  /// mottling once elements are a few pixels wide. 0: off (the default: on the Cornell box 12
+  /// more rays moved the view error by -0.001 to +0.0006 at 15% more CPU, within seed noise).
+  int penumbra_rays = 0;
   std::uint64_t seed = 1;
   /// Pairs of an earlier build with the same seed and shadow_rays (or null): reused.
   const PairCache* reuse = nullptr;
