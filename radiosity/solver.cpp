@@ -86,6 +86,42 @@ BinnedScene bin_scene(const Scene& scene) {
   return s;
 }
 
+/// The bins that any patch emits in. Light never changes bin (no fluorescence), so the others
+/// stay dark through every bounce: the measured Cornell lamp lights 29 of the 191 bins of
+/// 0.9c's grid, and gathering only those is exact and 6x less work per link.
+std::vector<int> lit_bins(const BinnedScene& s) {
+  std::vector<int> lit;
+  for (int k = 0; k < s.emitted.cols(); ++k)
+    if ((s.emitted.col(k).array() > 0.0f).any()) lit.push_back(k);
+  return lit;
+}
+
+/// s restricted to the columns `bins` (indices into s's bins, increasing).
+BinnedScene take_bins(const BinnedScene& s, const std::vector<int>& bins) {
+  if (static_cast<Eigen::Index>(bins.size()) == s.emitted.cols()) return s;
+  BinnedScene out;
+  const int k = static_cast<int>(bins.size());
+  out.width.resize(k);
+  out.rho.resize(s.rho.rows(), k);
+  out.emitted.resize(s.emitted.rows(), k);
+  for (int c = 0; c < k; ++c) {
+    out.width[c] = s.width[bins[c]];
+    out.rho.col(c) = s.rho.col(bins[c]);
+    out.emitted.col(c) = s.emitted.col(bins[c]);
+  }
+  out.emission_w_m2 = s.emission_w_m2;  // the other bins emit nothing
+  out.emitted_w = s.emitted_w;
+  return out;
+}
+
+/// m (rows x bins.size()) spread to the columns `bins` of a rows x total matrix, zero elsewhere.
+RowMatrix spread_bins(const RowMatrix& m, const std::vector<int>& bins, int total) {
+  if (static_cast<int>(bins.size()) == total) return m;
+  RowMatrix out = RowMatrix::Zero(m.rows(), total);
+  for (std::size_t c = 0; c < bins.size(); ++c) out.col(bins[c]) = m.col(static_cast<Eigen::Index>(c));
+  return out;
+}
+
 /// Emission-weighted mean reflectance of the scene (capped at 0.95): sets the ambient estimate.
 double mean_reflectance(const Scene& scene, const BinnedScene& s) {
   Eigen::VectorXd spectrum = Eigen::VectorXd::Zero(s.width.size());
@@ -223,6 +259,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   lo.b_reference = reference_radiosity(scene, binned);
   lo.b_ambient = lo.b_reference * mean_reflectance(scene, binned);
   lo.shadow_rays = options.shadow_rays;
+  lo.penumbra_rays = options.penumbra_rays;
   lo.variation_weighted = options.variation_weighted;
   lo.seed = options.seed;
   lo.visibility_epsilon = options.visibility_epsilon;
@@ -322,6 +359,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
 
   const int bins = scene.grid.bins();
   BinnedScene binned = bin_scene(scene);
+  const std::vector<int> lit = lit_bins(binned);
+  binned = take_bins(binned, lit);
   SolverReport report;
   report.method = "two-sided hierarchical radiosity with clustering (BF refinement), "
                   "Jacobi gathering";
@@ -332,7 +371,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   report.seed = options.seed;
   report.emitted_w = binned.emitted_w;
 
-  RowMatrix b = binned.emitted, h = RowMatrix::Zero(scene.mesh.face_count(), bins);
+  RowMatrix b = binned.emitted, h = RowMatrix::Zero(scene.mesh.face_count(), binned.emitted.cols());
   Exits exits{std::vector<double>(scene.mesh.face_count(), 0.0),
               std::vector<double>(scene.mesh.face_count(), 0.0)};
   if (scene.mesh.face_count() > 0 && binned.emitted_w > 0.0) {
@@ -369,7 +408,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       scene.mesh = std::move(refined.mesh);
       if (options.before_round)
         options.before_round(scene.mesh.face_count(), scene.mesh.vertex_count());
-      binned = bin_scene(scene);
+      binned = take_bins(bin_scene(scene), lit);
       report.refine_rounds = round + 1;
     }
   } else {
@@ -377,6 +416,9 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   }
   const PatchMesh& mesh = scene.mesh;
   const int n = mesh.face_count();
+  b = spread_bins(b, lit, bins);
+  h = spread_bins(h, lit, bins);
+  binned = bin_scene(scene);
 
   const Eigen::VectorXd width = binned.width.cast<double>();
   for (int i = 0; i < n; ++i) {

@@ -78,6 +78,9 @@ struct SolverOptions {
   int max_elements = 1000000;
   /// Shadow rays per link; also the number of stratified point pairs per cluster link.
   int shadow_rays = 4;
+  /// More rays for a link whose shadow rays are partly blocked (LinkOptions::penumbra_rays;
+  /// bench_accuracy key penumbra_rays).
+  int penumbra_rays = 0;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the
   /// power absorbed by back sides of one-sided surfaces).
   int escape_rays = 16;

@@ -24,8 +24,15 @@ WavelengthGrid WavelengthGrid::for_max_beta(double max_beta, int bins) {
   if (!(max_beta >= 0.0 && max_beta < 1.0))
     throw std::invalid_argument("wavelength grid: max_beta must be in [0, 1)");
   const double k = doppler_min(max_beta);
-  return WavelengthGrid(observer_min_nm * k * (1.0 - grid_margin),
-                        observer_max_nm / k * (1.0 + grid_margin), bins);
+  const double lo = observer_min_nm * k * (1.0 - grid_margin),
+               hi = observer_max_nm / k * (1.0 + grid_margin);
+  return WavelengthGrid(lo, hi, bins > 0 ? bins : default_bins(lo, hi));
+}
+
+int default_bins(double min_nm, double max_nm) {
+  // 1e-9: a range of exactly n default widths stays n bins despite round-off.
+  const double n = std::log(max_nm / min_nm) / std::log(default_bin_ratio);
+  return std::max(1, static_cast<int>(std::ceil(n - 1e-9)));
 }
 
 double WavelengthGrid::center_nm(int bin) const {

@@ -13,8 +13,15 @@ class Spectrum;
 inline constexpr double observer_min_nm = 360.0;
 inline constexpr double observer_max_nm = 830.0;
 
-/// Default number of bins; the binning error this gives is stated in README (Spectra).
-inline constexpr int default_bin_count = 64;
+/// Default bin width: each bin spans at most this ratio of wavelengths (2%). The measured
+/// Cornell paints under its lamp, seen at any Doppler factor of 0.9c, then lose at most 0.6%
+/// of their luminance to the binning (64 bins over 0.9c's range, 6.1% each: 5.5%; the error
+/// falls about 4x per halving of the width; tests/radiosity/test_binning_error.cpp).
+inline constexpr double default_bin_ratio = 1.02;
+
+/// Bins of the default width over [min_nm, max_nm]: ceil(ln(max / min) / ln 1.02), at least 1
+/// (191 for the range of max_beta 0.9, 82.6-3618 nm; 98 for 0.5; 29 for 400-700 nm).
+int default_bins(double min_nm, double max_nm);
 
 /// Log-spaced bins [edge_i, edge_i+1) in nm. Log spacing makes a Doppler shift (a constant
 /// factor on wavelength) move every bin by the same number of bins.
@@ -26,7 +33,8 @@ class WavelengthGrid {
   /// The range that keeps the observer window [360, 830] nm inside the grid for every viewing
   /// direction of every observer with speed <= max_beta: [360 k, 830 / k], k = sqrt((1-b)/(1+b)),
   /// widened by grid_margin on both ends; 0 <= max_beta < 1.
-  static WavelengthGrid for_max_beta(double max_beta, int bins = default_bin_count);
+  /// bins 0: default_bins of that range.
+  static WavelengthGrid for_max_beta(double max_beta, int bins = 0);
 
   int bins() const { return static_cast<int>(m_edges.size()) - 1; }
   double min_nm() const { return m_edges.front(); }

@@ -23,7 +23,7 @@ for scene in cornell_box cornell_box_blackbody; do
   step "checking $scene.json (summary in $out/$scene.check.txt)"
   "$relrad" check "$here/$scene.json" > "$out/$scene.check.txt"
   step "solving $scene.json (report in $log)"
-  "$relrad" solve "$here/$scene.json" -o "$out/$scene.vtp" --refine-rounds 2 >> "$log"
+  "$relrad" solve "$here/$scene.json" -o "$out/$scene.vtp" >> "$log"
 done
 
 step "rendering the views at rest, 0.5c and 0.9c"

@@ -97,14 +97,15 @@ TEST(BinningError, CornellAndBlackbodies) {
 
   const double beta = 0.9, k = doppler_min(beta);
   const double dopplers[] = {k, 0.5, 0.8, 1.0, 1.25, 2.0, 1.0 / k};
-  const int bin_counts[3] = {32, 64, 128};
+  // 32, 64 and 128 bins, and the default width (2% per bin: 191 bins at 0.9c).
+  const int bin_counts[4] = {32, 64, 128, WavelengthGrid::for_max_beta(beta).bins()};
   // Worst errors per bin count, [0] measured Cornell spectra, [1] blackbodies.
-  double max_lum[2][3] = {}, max_xy[2][3] = {};
+  double max_lum[2][4] = {}, max_xy[2][4] = {};
   std::printf(
       "binning error at max_beta %.2f (grid %.1f-%.1f nm): rel. luminance error / xy error\n", beta,
       WavelengthGrid::for_max_beta(beta).min_nm(), WavelengthGrid::for_max_beta(beta).max_nm());
-  std::printf("%-16s %6s %9s %21s %21s %21s\n", "spectrum", "D", "D^5Y/Y1", "32 bins", "64 bins",
-              "128 bins");
+  std::printf("%-16s %6s %9s %21s %21s %21s %17s %3d\n", "spectrum", "D", "D^5Y/Y1", "32 bins",
+              "64 bins", "128 bins", "default:", bin_counts[3]);
   for (size_t c = 0; c < cases.size(); ++c) {
     const Case& cs = cases[c];
     const int family = c < 7 ? 0 : 1;
@@ -116,7 +117,7 @@ TEST(BinningError, CornellAndBlackbodies) {
       // from one or two bins and is reported but not bounded.
       const double faint = std::pow(d, 5.0) * e.y() / y1;
       std::string cells;
-      for (int b = 0; b < 3; ++b) {
+      for (int b = 0; b < 4; ++b) {
         const WavelengthGrid g = WavelengthGrid::for_max_beta(beta, bin_counts[b]);
         const Eigen::Vector3d q = binned_xyz(cs.bins(g), g, d);
         char cell[64];
@@ -138,10 +139,15 @@ TEST(BinningError, CornellAndBlackbodies) {
   }
   for (int f = 0; f < 2; ++f)
     std::printf(
-        "max (%s, not faint): luminance %.2e %.2e %.2e, xy %.2e %.2e %.2e (32/64/128 bins)\n",
+        "max (%s, not faint): luminance %.2e %.2e %.2e %.2e, xy %.2e %.2e %.2e %.2e "
+        "(32/64/128/%d bins)\n",
         f == 0 ? "Cornell" : "blackbodies", max_lum[f][0], max_lum[f][1], max_lum[f][2],
-        max_xy[f][0], max_xy[f][1], max_xy[f][2]);
-  // Bounds at the default 64 bins, observed above (README, Spectra) with ~20% headroom for
+        max_lum[f][3], max_xy[f][0], max_xy[f][1], max_xy[f][2], max_xy[f][3], bin_counts[3]);
+  // The default width's promise (wavelength_grid.hpp): the measured Cornell paints within 1%
+  // of luminance at every Doppler factor of 0.9c that is not faint.
+  EXPECT_LT(max_lum[0][3], 0.01);
+  EXPECT_LT(max_lum[1][3], max_lum[1][2]);
+  // Bounds at 64 bins (the default before the 2% width), observed above (README, Spectra) with ~20% headroom for
   // changes in the grid's rounding. Blackbodies are smooth: < 1% luminance, < 0.005 xy.
   EXPECT_LT(max_lum[1][1], 0.01);
   EXPECT_LT(max_xy[1][1], 0.005);

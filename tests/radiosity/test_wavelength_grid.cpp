@@ -34,7 +34,13 @@ TEST(WavelengthGrid, RangeForSpeed) {
   // 360/3 = 120 nm to 830*3 = 2490 nm in the scene frame, widened by the margin.
   EXPECT_NEAR(doppler_min(0.8), 1.0 / 3.0, 1e-15);
   const WavelengthGrid g = WavelengthGrid::for_max_beta(0.8);
-  EXPECT_EQ(g.bins(), default_bin_count);
+  // Default width: bins of at most 2%, ceil(ln(2490 / 120) / ln 1.02) = ceil(153.1) = 154.
+  EXPECT_EQ(g.bins(), 154);
+  EXPECT_LE(std::pow(g.max_nm() / g.min_nm(), 1.0 / g.bins()), default_bin_ratio);
+  EXPECT_EQ(WavelengthGrid::for_max_beta(0.9).bins(), 191);
+  EXPECT_EQ(default_bins(400.0, 700.0), 29);
+  EXPECT_EQ(default_bins(500.0, 510.0), 1) << "exactly one width";
+  EXPECT_EQ(default_bins(500.0, 500.5), 1);
   EXPECT_NEAR(g.min_nm(), 120.0 * (1 - grid_margin), 1e-12);
   EXPECT_NEAR(g.max_nm(), 2490.0 * (1 + grid_margin), 1e-10);
   for (double b : {0.0, 0.3, 0.8, 0.9, 0.99, 0.999}) {

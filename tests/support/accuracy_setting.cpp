@@ -110,6 +110,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::visibility_epsilon),
       solver_key("open_push_rays", "rays per element for the open-fraction push (0 off)",
                  &SolverOptions::open_push_rays),
+      solver_key("penumbra_rays", "rays added to a partly blocked link (0 off)",
+                 &SolverOptions::penumbra_rays),
       solver_key("gradient_marks", "0/1: also split elements by their links' irradiance gradient",
                  &SolverOptions::gradient_marks),
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",

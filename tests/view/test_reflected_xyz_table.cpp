@@ -37,7 +37,7 @@ class ReflectedXyzTableTest : public ::testing::TestWithParam<TableCase> {};
 
 TEST_P(ReflectedXyzTableTest, SmallErrorAndAgreesWithObservedRadiance) {
   const auto [mode, beta] = GetParam();
-  const WavelengthGrid grid = WavelengthGrid::for_max_beta(beta, default_bin_count);
+  const WavelengthGrid grid = WavelengthGrid::for_max_beta(beta);
   const ObservedRadiance observed(grid, mode);
   // The renderer's range: D over [gamma (1 - b), gamma (1 + b)], with its 1e-9 margin.
   const double d_min = doppler_min(beta) * (1.0 + 1e-9), d_max = 1.0 / doppler_min(beta) * (1.0 - 1e-9);

@@ -107,8 +107,8 @@ WavelengthGrid SceneReader::read_grid(const JsonNode& root) {
   if (!node) return fallback;
   if (!m_checker.expect_object(*node)) return fallback;
   m_checker.check_keys(*node, {"max_beta", "min_nm", "max_nm", "bins"});
-  const int bins = m_checker.integer(*node, "bins", false, between(1, max_bin_count))
-                       .value_or(default_bin_count);
+  // 0: the default width over the range (default_bins).
+  const int bins = m_checker.integer(*node, "bins", false, between(1, max_bin_count)).value_or(0);
   const bool explicit_range = (*node)->contains("min_nm") || (*node)->contains("max_nm");
   if (explicit_range && (*node)->contains("max_beta")) {
     m_checker.error(node->pointer, "give either \"max_beta\" or \"min_nm\" and \"max_nm\"");
@@ -127,7 +127,7 @@ WavelengthGrid SceneReader::read_grid(const JsonNode& root) {
                     "must be > min_nm (" + format_number(*lo) + "), got " + format_number(*hi));
     return fallback;
   }
-  const WavelengthGrid grid(*lo, *hi, bins);
+  const WavelengthGrid grid(*lo, *hi, bins > 0 ? bins : default_bins(*lo, *hi));
   if (*lo > observer_min_nm || *hi < observer_max_nm)
     m_checker.warning(node->pointer,
                       "the grid " + format_number(*lo) + "-" + format_number(*hi) +

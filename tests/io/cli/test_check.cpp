@@ -35,7 +35,7 @@ int count(const std::string& text, const std::string& word) {
 TEST(CheckCommand, ValidSceneExitsZeroWithSummary) {
   const CliRun r = run("check " + source + "/examples/cornell_box/cornell_box.json");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  for (const char* part : {"Patches: ", "total area ", "Wavelength grid: 64 log-spaced bins",
+  for (const char* part : {"Patches: ", "total area ", "Wavelength grid: 191 log-spaced bins",
                            "observers up to beta = 0.9000", "Meshing: edges", "Materials: 4",
                            "extend=clamp", "extend=zero", "Warnings: 4", "OK: the scene is valid"})
     EXPECT_NE(r.output.find(part), std::string::npos) << part << "\n" << r.output;

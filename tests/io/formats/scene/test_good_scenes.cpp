@@ -100,7 +100,11 @@ TEST(GoodScene, CornellBox) {
   EXPECT_DOUBLE_EQ(white(400.0), 0.343);  // first row of cornell_box_reflectance.csv
   EXPECT_DOUBLE_EQ(white(300.0), 0.343);  // clamped below the data
   EXPECT_GE(scene.max_beta, 0.9 - 1e-9);
-  EXPECT_NEAR(scene.mesh.face_count(), 10000, 0.05 * 10000);
+  EXPECT_NEAR(scene.mesh.face_count(), 1000, 0.05 * 1000);  // "patch_count": 1000
+  EXPECT_EQ(scene.grid.bins(), 191) << "the default 2% bins over 0.9c's range";
+  ASSERT_TRUE(scene.solver.refine_rounds && scene.solver.link_threshold);
+  EXPECT_EQ(*scene.solver.refine_rounds, 3);
+  EXPECT_DOUBLE_EQ(*scene.solver.link_threshold, 0.01);
   int extrapolated = 0;
   for (const std::string& w : scene.warnings) extrapolated += w.find("extrapolated") != std::string::npos;
   EXPECT_EQ(extrapolated, 4);  // white, green, red and the light: all measured on 400-700 nm
