@@ -157,83 +157,106 @@ struct HalfLink {
   float factor;
 };
 
-/// Ray buffers reused by every block: fresh 40 MB buffers per block cost more in construction
-/// and first-touch page faults than the link sampling itself. Rays are sampled into fixed
-/// slots (k_total per candidate), then compacted into the dense buffer that is cast.
-struct Scratch {
+/// One batch of shadow rays: k slots per candidate, compacted into the dense buffer that is
+/// cast. Reused by every block: fresh 40 MB buffers per block cost more in construction and
+/// first-touch page faults than the link sampling itself.
+struct RayBatch {
   std::vector<Ray> slots, rays;
-  std::vector<Weights> slot_g, g, t;
-  std::vector<unsigned char> resplit, penumbra;
-  std::vector<std::size_t> partial;  // candidates in a penumbra, in candidate order
-  std::vector<Candidate> extra;      // their penumbra sampling (first, count into rays2)
-  std::vector<Ray> slots2, rays2;
-  std::vector<Weights> slot_g2, g2;
-  std::vector<unsigned char> hit2;
+  std::vector<Weights> slot_g, g;
   std::vector<unsigned char> hit;
+};
+
+struct Scratch {
+  RayBatch first, penumbra_batch;
+  std::vector<Weights> t;
+  std::vector<int> blocked;
+  std::vector<unsigned char> resplit;
+  std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
+  std::vector<std::size_t> partial;  // their index in the block
+  std::vector<Weights> extra_t;
+  std::vector<int> extra_blocked;
   std::vector<std::size_t> at;
 };
 
-/// Penumbra rays: every candidate whose first rays were partly blocked (scratch.penumbra)
-/// and that is not split for its visibility gets `extra` more rays from another stream; its
-/// t becomes the mean over all k_total + extra rays (each batch's weights are normalised to
-/// its own count). One parallel batch, fixed positions: deterministic.
+/// Samples k rays for every candidate that has no cached value (Sampler pass), casts them in
+/// one parallel batch and writes per candidate the summed weights of its unblocked rays (t)
+/// and the number blocked. Every parallel step writes fixed positions: deterministic.
+void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vector<Candidate>& cands,
+                     int k, int pass, RayBatch& batch, std::vector<Weights>& t,
+                     std::vector<int>& blocked, LinkSet& links) {
+  const std::size_t n = cands.size(), slots = n * static_cast<std::size_t>(k);
+  if (batch.slots.size() < slots) {
+    batch.slots.resize(slots);
+    batch.slot_g.resize(slots);
+    batch.rays.resize(slots);
+    batch.g.resize(slots);
+    batch.hit.resize(slots);
+  }
+  if (t.size() < n) t.resize(n);
+  if (blocked.size() < n) blocked.resize(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c)
+      if (cands[c].cached < 0.0) sampler.sample(cands[c], &batch.slots[c * k], &batch.slot_g[c * k], k, pass);
+  });
+  long long total = 0;
+  for (Candidate& c : cands) {
+    c.first = total;
+    total += c.count;
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c)
+      for (int j = 0; j < cands[c].count; ++j) {
+        batch.rays[cands[c].first + j] = batch.slots[c * k + j];
+        batch.g[cands[c].first + j] = batch.slot_g[c * k + j];
+      }
+  });
+  const auto t_vis = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<long long>(0, total, 1024), [&](const tbb::blocked_range<long long>& r) {
+    engine.occluded(std::span<const Ray>(&batch.rays[r.begin()], r.size()),
+                    std::span<unsigned char>(&batch.hit[r.begin()], r.size()));
+  });
+  links.visibility_seconds += std::chrono::duration<double>(Clock::now() - t_vis).count();
+  links.rays += total;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      Weights sum;
+      int hits = 0;
+      for (int j = 0; j < cands[c].count; ++j)
+        if (!batch.hit[cands[c].first + j]) {
+          sum.ab += batch.g[cands[c].first + j].ab;
+          sum.ba += batch.g[cands[c].first + j].ba;
+        } else {
+          ++hits;
+        }
+      t[c] = sum;
+      blocked[c] = hits;
+    }
+  });
+}
+
+/// Penumbra rays: every candidate whose first rays were partly blocked and that is not split
+/// for its visibility gets `extra` more rays from another stream; its t becomes the mean over
+/// all k_total + extra rays (each batch's weights are normalised to its own count).
 void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
                        const std::vector<Candidate>& block, int k_total, int extra,
                        LinkSet& links, Scratch& scratch) {
   if (extra <= 0) return;
   scratch.partial.clear();
+  scratch.extra.clear();
   for (std::size_t c = 0; c < block.size(); ++c)
-    if (scratch.penumbra[c] && !scratch.resplit[c] && block[c].cached < 0.0) scratch.partial.push_back(c);
-  const std::size_t m = scratch.partial.size();
-  if (m == 0) return;
-  const std::size_t slots = m * static_cast<std::size_t>(extra);
-  if (scratch.slots2.size() < slots) {
-    scratch.slots2.resize(slots);
-    scratch.slot_g2.resize(slots);
-    scratch.rays2.resize(slots);
-    scratch.g2.resize(slots);
-    scratch.hit2.resize(slots);
-  }
-  scratch.extra.resize(m);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      scratch.extra[i] = block[scratch.partial[i]];
-      sampler.sample(scratch.extra[i], &scratch.slots2[i * extra], &scratch.slot_g2[i * extra], extra, 1);
+    if (block[c].cached < 0.0 && !scratch.resplit[c] && scratch.blocked[c] > 0 &&
+        scratch.blocked[c] < block[c].count) {
+      scratch.partial.push_back(c);
+      scratch.extra.push_back(block[c]);
     }
-  });
-  long long total = 0;
-  for (Candidate& c : scratch.extra) {
-    c.first = total;
-    total += c.count;
-  }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      for (int k = 0; k < scratch.extra[i].count; ++k) {
-        scratch.rays2[scratch.extra[i].first + k] = scratch.slots2[i * extra + k];
-        scratch.g2[scratch.extra[i].first + k] = scratch.slot_g2[i * extra + k];
-      }
-  });
-  const auto t_vis = Clock::now();
-  tbb::parallel_for(tbb::blocked_range<long long>(0, total, 1024), [&](const tbb::blocked_range<long long>& r) {
-    engine.occluded(std::span<const Ray>(&scratch.rays2[r.begin()], r.size()),
-                    std::span<unsigned char>(&scratch.hit2[r.begin()], r.size()));
-  });
-  links.visibility_seconds += std::chrono::duration<double>(Clock::now() - t_vis).count();
-  links.rays += total;
+  if (scratch.extra.empty()) return;
+  cast_candidates(sampler, engine, scratch.extra, extra, 1, scratch.penumbra_batch,
+                  scratch.extra_t, scratch.extra_blocked, links);
   const double w1 = static_cast<double>(k_total) / (k_total + extra), w2 = 1.0 - w1;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const Candidate& c = scratch.extra[i];
-      Weights t;
-      for (int k = 0; k < c.count; ++k)
-        if (!scratch.hit2[c.first + k]) {
-          t.ab += scratch.g2[c.first + k].ab;
-          t.ba += scratch.g2[c.first + k].ba;
-        }
-      Weights& first = scratch.t[scratch.partial[i]];
-      first = {w1 * first.ab + w2 * t.ab, w1 * first.ba + w2 * t.ba};
-    }
-  });
+  for (std::size_t i = 0; i < scratch.partial.size(); ++i) {
+    Weights& t = scratch.t[scratch.partial[i]];
+    t = {w1 * t.ab + w2 * scratch.extra_t[i].ab, w1 * t.ba + w2 * scratch.extra_t[i].ba};
+  }
 }
 
 /// Rays for a block of candidates, cast in one parallel batch; appends the two directed links
@@ -245,45 +268,8 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                   const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again,
                   int penumbra_rays) {
   const std::size_t n = block.size();
-  if (scratch.slots.size() < n * k_total) {
-    scratch.slots.resize(n * k_total);
-    scratch.slot_g.resize(n * k_total);
-    scratch.rays.resize(n * k_total);
-    scratch.g.resize(n * k_total);
-    scratch.hit.resize(n * k_total);
-  }
-  if (scratch.t.size() < n) scratch.t.resize(n);
+  cast_candidates(sampler, engine, block, k_total, 0, scratch.first, scratch.t, scratch.blocked, links);
   if (scratch.resplit.size() < n) scratch.resplit.resize(n);
-  if (scratch.penumbra.size() < n) scratch.penumbra.resize(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t c = r.begin(); c != r.end(); ++c)
-                        if (block[c].cached < 0.0)
-                          sampler.sample(block[c], &scratch.slots[c * k_total],
-                                         &scratch.slot_g[c * k_total], k_total);
-                    });
-  long long total = 0;
-  for (Candidate& c : block) {
-    c.first = total;
-    total += c.count;
-  }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t c = r.begin(); c != r.end(); ++c)
-                        for (int k = 0; k < block[c].count; ++k) {
-                          scratch.rays[block[c].first + k] = scratch.slots[c * k_total + k];
-                          scratch.g[block[c].first + k] = scratch.slot_g[c * k_total + k];
-                        }
-                    });
-  const auto t_vis = Clock::now();
-  tbb::parallel_for(tbb::blocked_range<long long>(0, total, 1024),
-                    [&](const tbb::blocked_range<long long>& r) {
-                      engine.occluded(
-                          std::span<const Ray>(&scratch.rays[r.begin()], r.size()),
-                          std::span<unsigned char>(&scratch.hit[r.begin()], r.size()));
-                    });
-  links.visibility_seconds += std::chrono::duration<double>(Clock::now() - t_vis).count();
-  links.rays += total;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c) {
@@ -292,17 +278,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                           scratch.t[c] = {block[c].cached, block[c].cached};
                           continue;
                         }
-                        Weights t;
-                        int blocked = 0;
-                        for (int k = 0; k < block[c].count; ++k)
-                          if (!scratch.hit[block[c].first + k]) {
-                            t.ab += scratch.g[block[c].first + k].ab;
-                            t.ba += scratch.g[block[c].first + k].ba;
-                          } else {
-                            ++blocked;
-                          }
-                        scratch.t[c] = t;
-                        scratch.penumbra[c] = blocked > 0 && blocked < block[c].count;
+                        const int blocked = scratch.blocked[c];
                         const bool cluster = !(tree.node(block[c].a).leaf() &&
                                                tree.node(block[c].b).leaf());
                         scratch.resplit[c] =
