@@ -147,45 +147,145 @@ ReferenceTracer::ReferenceTracer(const Scene& scene)
     const double power = mesh.area(f) * m_binned.exitance(mesh.material(f));
     if (power <= 0) continue;
     m_emitters.push_back(f);
+    m_emitter_radiance.push_back(m_binned.exitance(mesh.material(f)) / std::numbers::pi);
     m_emitted_w += power;
     m_emitter_cdf.push_back(m_emitted_w);
   }
   for (double& c : m_emitter_cdf) c /= m_emitted_w;
   if (!m_emitter_cdf.empty()) m_emitter_cdf.back() = 1.0;
+  m_power_choice = m_emitter_cdf.empty() ? std::vector<double>{0.0} : m_emitter_cdf;
 }
 
 ReferenceTracer::~ReferenceTracer() = default;
 
-// Next-event estimation at origin (normal n): one point on an emitter face, chosen with
-// probability density (area x exitance) / emitted power; adds t L_e cos cos' / d^2 / pdf.
-void ReferenceTracer::add_direct(PathState& s, const Eigen::Vector3d& origin,
-                                 const Eigen::Vector3d& n, double u0, double u1) const {
-  if (m_emitters.empty()) return;
-  const auto it = std::lower_bound(m_emitter_cdf.begin(), m_emitter_cdf.end(), u0);
-  const std::size_t k = std::min<std::size_t>(it - m_emitter_cdf.begin(), m_emitters.size() - 1);
-  const double lo = k == 0 ? 0.0 : m_emitter_cdf[k - 1];
-  u0 = std::clamp((u0 - lo) / (m_emitter_cdf[k] - lo), 0.0, 1.0);  // reused inside the face
+namespace {
+
+/// Solid angle (sr) of the triangle with unit corner directions a, b, c (Van Oosterom and
+/// Strackee 1983: tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a)).
+double solid_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  return 2.0 * std::atan2(std::abs(a.dot(b.cross(c))), 1.0 + a.dot(b) + b.dot(c) + c.dot(a));
+}
+
+/// A direction distributed uniformly over the spherical triangle of unit vectors a, b, c
+/// (Arvo 1995, "Stratified sampling of spherical triangles"), from u1, u2 in [0, 1).
+Eigen::Vector3d spherical_triangle_direction(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                             const Eigen::Vector3d& c, double u1, double u2) {
+  const Eigen::Vector3d nab = a.cross(b).normalized(), nbc = b.cross(c).normalized(),
+                        nca = c.cross(a).normalized();
+  const double alpha = std::acos(std::clamp(-nab.dot(nca), -1.0, 1.0));
+  const double beta = std::acos(std::clamp(-nbc.dot(nab), -1.0, 1.0));
+  const double gamma = std::acos(std::clamp(-nca.dot(nbc), -1.0, 1.0));
+  const double area = u1 * (alpha + beta + gamma - std::numbers::pi);
+  const double s = std::sin(area - alpha), t = std::cos(area - alpha);
+  const double u = t - std::cos(alpha), v = s + std::sin(alpha) * a.dot(b);
+  const double q = std::clamp(((v * t - u * s) * std::cos(alpha) - v) / ((v * s + u * t) * std::sin(alpha)), -1.0, 1.0);
+  const Eigen::Vector3d c_hat = q * a + std::sqrt(1.0 - q * q) * (c - c.dot(a) * a).normalized();
+  const double z = 1.0 - u2 * (1.0 - c_hat.dot(b));
+  const Eigen::Vector3d w = c_hat - c_hat.dot(b) * b;
+  const double wn = w.norm();
+  return wn > 0.0 ? Eigen::Vector3d(z * b + std::sqrt(std::max(0.0, 1.0 - z * z)) * (w / wn)) : b;
+}
+
+/// Emitter triangles seen under less than this (sr) are sampled by area: their 1/d^2 is tame
+/// there and Arvo's construction loses digits.
+constexpr double min_arvo_solid_angle = 1e-4;
+/// Up to this many emitter faces, each next event chooses its face by the face's solid angle x
+/// radiance at the point; beyond, by power.
+constexpr std::size_t max_adaptive_emitters = 256;
+
+}  // namespace
+
+// The cumulative choice of emitter faces for next events from origin (normal n): by the face's
+// solid angle x bin-summed radiance seen from there (up to max_adaptive_emitters faces; by area x
+// exitance beyond, or when point_weighted is false), 0 for faces that cannot light origin. The
+// last entry is the total (0: nothing can).
+std::vector<double> ReferenceTracer::emitter_choice(const Eigen::Vector3d& origin,
+                                                    const Eigen::Vector3d& n,
+                                                    bool point_weighted) const {
   const PatchMesh& mesh = m_scene.mesh;
+  const std::size_t count = m_emitters.size();
+  const bool adaptive = point_weighted && count <= max_adaptive_emitters;
+  std::vector<double> cdf(count, 0.0);
+  double total = 0.0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const int face = m_emitters[k];
+    double weight = m_emitter_cdf[k] - (k == 0 ? 0.0 : m_emitter_cdf[k - 1]);
+    if (adaptive) {
+      const std::array<int, 3> tri = mesh.triangle(face);
+      const Eigen::Vector3d a = mesh.point(tri[0]) - origin, b = mesh.point(tri[1]) - origin,
+                            c = mesh.point(tri[2]) - origin;
+      const bool faces = -mesh.normal(face).dot(a) > 0.0 &&
+                         (n.dot(a) > 0.0 || n.dot(b) > 0.0 || n.dot(c) > 0.0);
+      weight = faces && a.norm() > 0.0 && b.norm() > 0.0 && c.norm() > 0.0
+                   ? solid_angle(a.normalized(), b.normalized(), c.normalized()) *
+                         m_emitter_radiance[k]
+                   : 0.0;
+    }
+    total += weight;
+    cdf[k] = total;
+  }
+  return cdf;
+}
+
+// Next-event estimation at origin (normal n): an emitter face chosen with probability p_k from
+// choice (emitter_choice), then a direction uniform in its solid angle (Arvo 1995; area
+// sampling for faces seen under less than 1e-4 sr); adds t L_e cos / (p_k pdf) when the ray
+// reaches the face's front. Unbiased for any p_k > 0 on the faces that contribute. Solid-angle
+// sampling removes the 1/d^2 spikes of area sampling next to an emitter (a window's frame, a
+// ceiling beside a lamp), which made a classroom reference's noise 64% of its norm; choosing
+// the face by what it sends to the point (the sample points' own next events) keeps a lamp
+// beside the point from being picked once in a hundred.
+void ReferenceTracer::add_direct(PathState& s, const Eigen::Vector3d& origin,
+                                 const Eigen::Vector3d& n, double u0, double u1,
+                                 const std::vector<double>& choice) const {
+  if (m_emitters.empty() || !(choice.back() > 0.0)) return;
+  const PatchMesh& mesh = m_scene.mesh;
+  const std::size_t count = m_emitters.size();
+  const double total = choice.back(), target = u0 * total;
+  const std::size_t k = std::min<std::size_t>(
+      std::upper_bound(choice.begin(), choice.end(), target) - choice.begin(), count - 1);
+  const double lo = k == 0 ? 0.0 : choice[k - 1];
+  const double p_k = (choice[k] - lo) / total;
+  if (!(p_k > 0.0)) return;
+  u0 = std::clamp((target - lo) / (choice[k] - lo), 0.0, 1.0 - 0x1.0p-53);  // reused inside the face
   const int face = m_emitters[k];
   const std::array<int, 3> tri = mesh.triangle(face);
-  const double r = std::sqrt(u0);
-  const Eigen::Vector3d y = (1.0 - r) * mesh.point(tri[0]) + r * (1.0 - u1) * mesh.point(tri[1]) +
-                            r * u1 * mesh.point(tri[2]);
-  const Eigen::Vector3d d = y - origin;
-  const double dist = d.norm();
+  const Eigen::Vector3d a = mesh.point(tri[0]) - origin, b = mesh.point(tri[1]) - origin,
+                        c = mesh.point(tri[2]) - origin;
+  if (!(-mesh.normal(face).dot(a) > 0.0)) return;  // origin behind the face: no light
+  const double omega = a.norm() > 0.0 && b.norm() > 0.0 && c.norm() > 0.0
+                           ? solid_angle(a.normalized(), b.normalized(), c.normalized())
+                           : 0.0;
+  Eigen::Vector3d w;
+  double inverse_pdf;  // of the direction, sr: x cos_x gives the solid-angle estimator
+  double dist;
+  if (omega >= min_arvo_solid_angle) {
+    w = spherical_triangle_direction(a.normalized(), b.normalized(), c.normalized(), u0, u1);
+    inverse_pdf = omega;
+    const double along = -mesh.normal(face).dot(w);  // distance along w to the face's plane
+    if (!(along > 0.0)) return;
+    dist = -mesh.normal(face).dot(a) / along;
+  } else {
+    const double r = std::sqrt(u0);
+    const Eigen::Vector3d d = (1.0 - r) * a + r * (1.0 - u1) * b + r * u1 * c;
+    dist = d.norm();
+    if (!(dist > 0.0)) return;
+    w = d / dist;
+    const double cos_y = -mesh.normal(face).dot(w);
+    if (cos_y <= 0.0) return;
+    inverse_pdf = mesh.area(face) * cos_y / (dist * dist);
+  }
   if (dist <= 2.0 * m_epsilon) return;
-  const Eigen::Vector3d w = d / dist;
-  const double cos_x = n.dot(w), cos_y = -mesh.normal(face).dot(w);
-  if (cos_x <= 0.0 || cos_y <= 0.0) return;  // behind the point, or the light's back side
+  const double cos_x = n.dot(w);
+  if (cos_x <= 0.0) return;  // below the point's plane
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRay ray;
   set_ray(ray, origin, w, dist - m_epsilon);
   rtcOccluded1(m_embree->scene, &context, &ray);
   if (ray.tfar < 0.0f) return;  // occluded (Embree sets tfar to -inf)
-  const int material = mesh.material(face);
-  const double g = cos_x * cos_y / (dist * dist) * m_emitted_w / m_binned.exitance(material);
-  s.h += g * s.t * m_binned.radiance.row(material).transpose();
+  const double g = cos_x * inverse_pdf / p_k;
+  s.h += g * s.t * m_binned.radiance.row(mesh.material(face)).transpose();
 }
 
 // One path from p: direct light at p, then cosine-weighted bounces. At a front-side hit y the
@@ -193,11 +293,12 @@ void ReferenceTracer::add_direct(PathState& s, const Eigen::Vector3d& origin,
 // next-event estimate counts it). Russian roulette on the throughput after 3 bounces.
 void ReferenceTracer::trace_path(PathState& s, const SamplePoint& p, double u0, double u1,
                                  double v0, double v1, std::uint64_t point, std::uint64_t sample,
-                                 const TraceOptions& options) const {
+                                 const TraceOptions& options,
+                                 const std::vector<double>& point_choice) const {
   const PatchMesh& mesh = m_scene.mesh;
   s.t.setOnes();
   Eigen::Vector3d n = p.n, origin = p.x + m_epsilon * p.n;
-  add_direct(s, origin, n, v0, v1);
+  add_direct(s, origin, n, v0, v1, point_choice);
   Eigen::Vector3d dir = cosine_direction(n, u0, u1);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -220,7 +321,7 @@ void ReferenceTracer::trace_path(PathState& s, const SamplePoint& p, double u0, 
              m_epsilon * n;
     const std::uint64_t dim = 4 + 5 * static_cast<std::uint64_t>(bounce - 1);
     const auto next = [&](std::uint64_t k) { return uniform(options.seed, point, sample, dim + k); };
-    add_direct(s, origin, n, next(0), next(1));
+    add_direct(s, origin, n, next(0), next(1), m_power_choice);
     if (bounce >= 3) {
       const double q = std::min(0.95, t_max);
       if (next(2) >= q) return;
@@ -243,6 +344,9 @@ PointEstimate ReferenceTracer::estimate(const SamplePoint& p, std::uint64_t poin
   PointEstimate e;
   e.irradiance = Eigen::ArrayXd::Zero(bins);
   std::vector<double> batch_r(batches);
+  // The point's next events choose their emitter by what it sends there: computed once.
+  const std::vector<double> point_choice =
+      m_emitters.empty() ? std::vector<double>{0.0} : emitter_choice(p.x + m_epsilon * p.n, p.n, true);
   for (int k = 0; k < batches; ++k) {
     s.h.setZero();
     for (int j = 0; j < n; ++j) {
@@ -253,7 +357,7 @@ PointEstimate ReferenceTracer::estimate(const SamplePoint& p, std::uint64_t poin
         const int cx = j % m, cy = j / m;
         u0 = (cx + u0) / m, u1 = (cy + u1) / m, v0 = (cy + v0) / m, v1 = (cx + v1) / m;
       }
-      trace_path(s, p, u0, u1, v0, v1, point, sample, options);
+      trace_path(s, p, u0, u1, v0, v1, point, sample, options, point_choice);
     }
     e.irradiance += s.h;
     batch_r[k] = (weight * s.h).sum() / n;

@@ -76,16 +76,21 @@ class ReferenceTracer {
  private:
   struct Embree;
   struct PathState;
+  std::vector<double> emitter_choice(const Eigen::Vector3d& origin, const Eigen::Vector3d& n,
+                                     bool point_weighted) const;
   void add_direct(PathState& s, const Eigen::Vector3d& origin, const Eigen::Vector3d& n,
-                  double u0, double u1) const;
+                  double u0, double u1, const std::vector<double>& choice) const;
   void trace_path(PathState& s, const SamplePoint& p, double u0, double u1, double v0, double v1,
-                  std::uint64_t point, std::uint64_t sample, const TraceOptions& options) const;
+                  std::uint64_t point, std::uint64_t sample, const TraceOptions& options,
+                  const std::vector<double>& point_choice) const;
 
   const Scene& m_scene;
   BinnedMaterials m_binned;
   std::unique_ptr<Embree> m_embree;
   std::vector<int> m_emitters;          // emitter faces
   std::vector<double> m_emitter_cdf;    // by area x bin-summed exitance, ends at 1
+  std::vector<double> m_emitter_radiance;  // per emitter face: bin-summed radiance, W m^-2 sr^-1
+  std::vector<double> m_power_choice;      // emitter_choice by power (bounces), ends at 1
   double m_emitted_w = 0;               // sum of area x exitance, W
   double m_epsilon = 1e-6;
 };
