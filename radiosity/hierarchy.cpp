@@ -112,12 +112,15 @@ class Sampler {
                                                                    leaf_b[2], kb, u(k, 4), u(k, 5))
                                          : point(j, u(k, 4), u(k, 5));
       double gk = g_all;
+      const Eigen::Vector3d w = q - p;
+      const double d2 = w.squaredNorm();
+      const double ci = m_mesh.normal(i).dot(w), cj = -m_mesh.normal(j).dot(w);
       if (gk < 0.0) {
-        const Eigen::Vector3d w = q - p;
-        const double d2 = w.squaredNorm();
-        const double ci = m_mesh.normal(i).dot(w), cj = -m_mesh.normal(j).dot(w);
         if (ci <= 0.0 || cj <= 0.0 || d2 <= 0.0) continue;
         gk = ci * cj / (std::numbers::pi * d2 * d2 * k_total);
+      } else if (m_opt.kernel_weighted_visibility) {
+        // The ray's point-to-point kernel for now; normalised below.
+        gk = ci > 0.0 && cj > 0.0 && d2 > 0.0 ? ci * cj / (d2 * d2) : 0.0;
       }
       rays[n] = segment(p, q, i, j);
       // a gathers b's radiosity through its node mean: weighting the sample at q by
@@ -126,6 +129,18 @@ class Sampler {
       g[n++] = {gk * weight(c.b, j), gk * weight(c.a, i)};
     }
     c.count = n;
+    // Leaf pairs: the rays' visibility weighted by their kernels, times the exact unoccluded
+    // form factor. A plain mean weights the far parts of a large close source like its near
+    // parts: a window frame's side 1 mm from a 0.2 m pane element got 0.57-0.81 of its light
+    // (the pane's far part is hidden by the next bar, its near part is what lights the side).
+    if (g_all >= 0.0 && m_opt.kernel_weighted_visibility) {
+      double sum = 0.0;
+      for (int r = 0; r < n; ++r) sum += g[r].ab;
+      for (int r = 0; r < n; ++r) {
+        const double share = sum > 0.0 ? g[r].ab / sum : 1.0 / n;
+        g[r] = {g_all * k_total * share, g_all * k_total * share};
+      }
+    }
   }
 
  private:

@@ -60,6 +60,9 @@ struct LinkOptions {
   /// mottling once elements are a few pixels wide. 0: off (the default: on the Cornell box 12
   /// more rays moved the view error by -0.001 to +0.0006 at 15% more CPU, within seed noise).
   int penumbra_rays = 0;
+  /// Leaf pairs: each shadow ray's visibility weighted by its point-to-point kernel
+  /// (cos cos / r^2) rather than equally, times the exact unoccluded form factor.
+  bool kernel_weighted_visibility = true;
   std::uint64_t seed = 1;
   /// Pairs of an earlier build with the same seed and shadow_rays (or null): reused.
   const PairCache* reuse = nullptr;

@@ -260,6 +260,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   lo.b_ambient = lo.b_reference * mean_reflectance(scene, binned);
   lo.shadow_rays = options.shadow_rays;
   lo.penumbra_rays = options.penumbra_rays;
+  lo.kernel_weighted_visibility = options.kernel_weighted_visibility;
   lo.variation_weighted = options.variation_weighted;
   lo.seed = options.seed;
   lo.visibility_epsilon = options.visibility_epsilon;

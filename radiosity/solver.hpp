@@ -81,6 +81,8 @@ struct SolverOptions {
   /// More rays for a link whose shadow rays are partly blocked (LinkOptions::penumbra_rays;
   /// bench_accuracy key penumbra_rays).
   int penumbra_rays = 0;
+  /// Weight a leaf link's shadow rays by their kernels (LinkOptions::kernel_weighted_visibility).
+  bool kernel_weighted_visibility = true;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the
   /// power absorbed by back sides of one-sided surfaces).
   int escape_rays = 16;

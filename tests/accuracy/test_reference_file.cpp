@@ -64,6 +64,17 @@ TEST(ReferenceFile, CrlfAndTrailingBlankLinesAreRead) {
   EXPECT_EQ(parse(text).points.size(), 2u);
 }
 
+TEST(ReferenceFile, ClosedSurfaceHasEdgeDistanceInfinityOnlyThere) {
+  // A closed surface (a book) has no boundary edge: make_reference writes edge_m "inf".
+  const std::string book = "book,0.1,0,0.2,0,1,0,1,inf,0.002,1,1\n";
+  const ReferenceFile r = parse(header + book + book);
+  ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_TRUE(std::isinf(r.points[0].edge_m));
+  EXPECT_THROW(parse(header + book + "book,0.1,0,0.2,0,1,0,1,0.1,inf,1,1\n"), ReferenceError)
+      << "rel_se";
+  EXPECT_THROW(parse(header + book + "book,0.1,0,0.2,0,1,0,1,-inf,0.002,1,1\n"), ReferenceError);
+}
+
 TEST(ReferenceFile, MalformedFilesAreRefusedNamingFileAndLine) {
   struct Case {
     std::string text, place, words;

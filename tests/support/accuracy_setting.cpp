@@ -112,6 +112,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::open_push_rays),
       solver_key("penumbra_rays", "rays added to a partly blocked link (0 off)",
                  &SolverOptions::penumbra_rays),
+      solver_key("kernel_visibility", "0/1: leaf links weight their shadow rays by the kernel",
+                 &SolverOptions::kernel_weighted_visibility),
       solver_key("gradient_marks", "0/1: also split elements by their links' irradiance gradient",
                  &SolverOptions::gradient_marks),
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "reference_points.hpp"
@@ -107,12 +108,18 @@ ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int nu
     fail(r.file, number, "expected " + std::to_string(want) + " fields, got " +
                              std::to_string(f.size()));
   std::vector<double> x(want, 0.0);
-  for (std::size_t i = 1; i < want; ++i)
+  for (std::size_t i = 1; i < want; ++i) {
+    // edge_m of a closed surface (a book, a box: no boundary edge) is "inf".
+    if (i == 8 && trim(f[i]) == "inf") {
+      x[i] = std::numeric_limits<double>::infinity();
+      continue;
+    }
     if (!to_number(f[i], x[i]))
       fail(r.file, number, "field " + std::to_string(i + 1) + " (" +
                                (i < fixed_column_count ? std::string(fixed_columns[i])
                                                        : bin_column(static_cast<int>(i) - fixed_column_count)) +
                                ") is not a finite number: \"" + f[i] + "\"");
+  }
   ReferencePoint p;
   p.surface = trim(f[0]);
   p.line = number;

@@ -14,7 +14,8 @@
 //   floor,0.1234567,0,0.2,0,1,0,1.2e-5,0.07,0.0021,0.12,0.11,0.05
 // One row per point on a non-emitting surface: its PatchMesh surface name, position (m), front
 // normal, weight_m2 (its share of the surface's area), edge_m (distance to the nearest boundary
-// edge of its surface, m), rel_se (relative standard error of its bin-summed value) and the
+// edge of its surface, m; "inf" for a closed surface, which has none), rel_se (relative
+// standard error of its bin-summed value) and the
 // reflected radiosity per bin, W m^-2 nm^-1 (bin averages, as Solution::reflected).
 #pragma once
 
@@ -75,7 +76,8 @@ struct ReferenceFile {
 };
 
 /// Read and check a reference CSV (format above): required header keys bins and bin_edges_nm
-/// (bins + 1 increasing positive numbers), the exact column line, every row complete and finite,
+/// (bins + 1 increasing positive numbers), the exact column line, every row complete and finite
+/// (edge_m may be inf),
 /// |normal| = 1 within 1e-3, weight_m2 > 0, edge_m, rel_se and every B_b >= 0, and as many rows
 /// as "points:" says when given. Throws ReferenceError naming file:line.
 ReferenceFile read_reference(const std::filesystem::path& file);
