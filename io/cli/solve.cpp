@@ -173,13 +173,13 @@ CommandAction add_solve_command(CLI::App& app) {
       ->capture_default_str();
   given["refine_rounds"] = app.add_option("--refine-rounds", args->solver.refine_rounds,
                  "Element subdivision rounds: after each, elements whose radiosity jumps to a "
-                 "neighbour's by more than --refine-jump are split in four (0 = the meshing's "
-                 "patches are the elements)")
+                 "neighbour's, or varies across them, by more than --refine-jump are split in "
+                 "four (0 = the meshing's patches are the elements)")
       ->check(CLI::Range(refine_rounds_range.min, refine_rounds_range.max))
       ->capture_default_str();
   given["refine_jump"] = app.add_option("--refine-jump", args->solver.element_epsilon,
-                 "Radiosity jump between neighbouring elements that splits them, relative to the "
-                 "scene's mean radiosity")
+                 "Radiosity jump between neighbouring elements (or across one element) that "
+                 "splits them, relative to the scene's mean radiosity")
       ->check(CLI::Range(refine_jump_range.min, refine_jump_range.max))
       ->capture_default_str();
   given["min_element_m"] = app.add_option("--min-element", args->solver.min_element_m,
