@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "io/guards/resource_guard.hpp"
+#include "tests/support/cornell_variant.hpp"
 
 namespace fs = std::filesystem;
 
@@ -55,15 +56,10 @@ double total_mb(const std::vector<relrad::MemoryItem>& items) {
 
 /// A copy of the Cornell box at patch_count patches and `bins` bins, its files named absolutely.
 fs::path cornell(const fs::path& dir, int patches, int bins) {
-  const fs::path source = fs::path(RELRAD_SOURCE_DIR) / "examples/cornell_box";
-  std::ifstream in(source / "cornell_box.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
-  s = std::regex_replace(s, std::regex("\"bins\": 64"), "\"bins\": " + std::to_string(bins));
-  s = std::regex_replace(s, std::regex("\"patch_count\": 10000"),
-                         "\"patch_count\": " + std::to_string(patches));
-  s = std::regex_replace(s, std::regex("\"file\": \""), "\"file\": \"" + source.string() + "/");
+  std::string s = relrad::bench::cornell_variant_text(patches, bins);
+  std::string absolute = "\"file\": \"";
+  absolute += relrad::bench::cornell_dir();
+  s = std::regex_replace(s, std::regex("\"file\": \""), absolute);
   const fs::path out = dir / ("cornell_" + std::to_string(patches) + "_" + std::to_string(bins) + ".json");
   std::ofstream(out) << s;
   return out;

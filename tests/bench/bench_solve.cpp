@@ -31,22 +31,18 @@
 #include "mesh/ray_engine.hpp"
 #include "radiosity/cie.hpp"
 #include "radiosity/solver.hpp"
+#include "tests/support/cornell_variant.hpp"
 
 using namespace relrad;
 
 namespace {
 
+/// The Cornell box at `patches` patches on 64 bins (the figures of README's Performance table
+/// were taken on 64), without the example's own solver settings.
 Scene cornell(int patches) {
-  const std::string dir = RELRAD_SOURCE_DIR "/examples/cornell_box/";
-  std::ifstream in(dir + "cornell_box.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string t = text.str();
-  const std::string key = "\"patch_count\": 10000";
-  const auto k = t.find(key);
-  if (k != std::string::npos) t.replace(k, key.size(), "\"patch_count\": " + std::to_string(patches));
   Diagnostics diagnostics;
-  return load_scene_text(t, "cornell_box.json", dir, diagnostics);
+  return load_scene_text(bench::cornell_variant_text(patches, 64), "cornell_box.json",
+                         bench::cornell_dir(), diagnostics);
 }
 
 // Raw Embree throughput on segments of the solver's kind: between random points of random patch
