@@ -7,6 +7,7 @@
 #include <tbb/global_control.h>
 
 #include "io/diagnostics.hpp"
+#include "io/formats/image/image_file.hpp"
 #include "io/formats/observer/observer_file.hpp"
 #include "io/guards/resource_guard.hpp"
 #include "mesh/geometric_range.hpp"
@@ -140,7 +141,7 @@ CameraSpec observer_spec(const ObserverArgs& a) {
   if (const auto problem = camera_spec_problem(spec)) refuse(*problem, a, file);
   check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                    " pixels",
-               image_memory(spec.width, spec.height, 0));
+               image_memory(spec.width, spec.height, 0, !image_writer_loaded()));
   if (a.threads > 0) {
     // One limit for the whole run (render, exposure pass, frames); replaced if called again.
     static std::optional<tbb::global_control> limit;
@@ -152,11 +153,12 @@ CameraSpec observer_spec(const ObserverArgs& a) {
 
 void check_render_memory(const CameraSpec& spec, const ShadingOptions& shading, int images) {
   const double channels = static_cast<double>(shading.spectral_nm.size());
-  std::vector<MemoryItem> items = image_memory(spec.width, spec.height, channels);
+  std::vector<MemoryItem> items = image_memory(spec.width, spec.height, channels, false);
   for (MemoryItem& item : items) {
     item.bytes *= images;
     if (images > 1) item.what += " x " + std::to_string(images) + " frames rendered at once";
   }
+  if (!image_writer_loaded()) items.push_back(image_memory(0, 0, 0, true).back());  // once
   check_memory("an image of " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                    " pixels with " + std::to_string(shading.spectral_nm.size()) +
                    " spectral channels",

@@ -143,9 +143,10 @@ std::vector<MemoryItem> meshing_memory(double patches) {
            patches * bytes_per_meshed_patch, "meshing.patch_count"}};
 }
 
-std::vector<MemoryItem> image_memory(double width, double height, double spectral_channels) {
+std::vector<MemoryItem> image_memory(double width, double height, double spectral_channels,
+                                     bool writer_libraries) {
   const double pixels = width * height;
-  return {
+  std::vector<MemoryItem> items{
       {"rendered image (pixels x " + std::to_string(4 + static_cast<int>(spectral_channels)) +
            " floats)",
        pixels * (4.0 + spectral_channels) * 4.0, "--size or --wavelengths"},
@@ -153,6 +154,10 @@ std::vector<MemoryItem> image_memory(double width, double height, double spectra
            " floats)",
        pixels * (7.0 + spectral_channels) * 4.0, "--size or --wavelengths"},
   };
+  if (writer_libraries)
+    items.push_back({"image writer libraries (OpenImageIO and its codecs, loaded on first write)",
+                     130.0 * 1024 * 1024, "nothing: free memory elsewhere"});
+  return items;
 }
 
 }  // namespace relrad

@@ -53,7 +53,11 @@ std::vector<MemoryItem> meshing_memory(double patches);
 
 /// A rendered image of width x height pixels (floats: XYZ, total, one per spectral channel),
 /// and its file buffer (R, G, B, X, Y, Z, L and the spectral channels).
-std::vector<MemoryItem> image_memory(double width, double height, double spectral_channels);
+/// writer_libraries: also the image writer's libraries (librelrad_image.so with OpenImageIO and
+/// the codecs it pulls in), which a command loads when it first writes an image: 120-154 MB
+/// resident measured (bench_memory: a view's peak less a solve's baseline and the buffers).
+std::vector<MemoryItem> image_memory(double width, double height, double spectral_channels,
+                                     bool writer_libraries = true);
 
 /// "1.5 GB", "320 MB", "12 kB".
 std::string format_bytes(double bytes);

@@ -123,7 +123,9 @@ int main(int argc, char** argv) {
   // fly renders one frame per thread at once (as the guard counts them).
   const int at_once = std::min(3, static_cast<int>(std::thread::hardware_concurrency()));
   print("fly 3 frames 1024x1024 (PNG + EXR)",
-        at_once * total_mb(relrad::image_memory(1024, 1024, 0)), baseline, r.peak_mb);
+        at_once * total_mb(relrad::image_memory(1024, 1024, 0, false)) +
+            total_mb(relrad::image_memory(0, 0, 0, true)),
+        baseline, r.peak_mb);
   fs::remove_all(dir);
   return 0;
 }

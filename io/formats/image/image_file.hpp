@@ -40,4 +40,8 @@ void write_image(const std::filesystem::path& file, const RenderedImage& image, 
 /// Whether the extension names a format write_image knows.
 bool is_image_path(const std::filesystem::path& file);
 
+/// Whether the image writer module (librelrad_image.so) is loaded in this process yet: its
+/// libraries then count in the process's resident memory already.
+bool image_writer_loaded();
+
 }  // namespace relrad

@@ -2,6 +2,7 @@
 // first use and call its writers; is_image_path needs no module.
 #include <dlfcn.h>
 
+#include <atomic>
 #include <cctype>
 #include <filesystem>
 #include <string>
@@ -16,6 +17,8 @@ namespace {
 
 /// The module beside the running executable (build/relrad and build/librelrad_image.so), else
 /// where the build put it (RELRAD_IMAGE_MODULE; test programs run from build/tests/).
+std::atomic<bool> g_loaded{false};
+
 const ImageModule& image_module() {
   static const ImageModule* module = [] {
     std::vector<std::filesystem::path> candidates;
@@ -31,8 +34,10 @@ const ImageModule& image_module() {
         continue;
       }
       using Entry = const ImageModule* (*)();
-      if (const auto entry = reinterpret_cast<Entry>(dlsym(handle, image_module_entry)))
+      if (const auto entry = reinterpret_cast<Entry>(dlsym(handle, image_module_entry))) {
+        g_loaded = true;
         return entry();
+      }
       reasons += "; " + file.string() + ": no " + image_module_entry;
     }
     throw OutputError("cannot load relrad's image writer (librelrad_image.so)" + reasons);
@@ -41,6 +46,8 @@ const ImageModule& image_module() {
 }
 
 }  // namespace
+
+bool image_writer_loaded() { return g_loaded; }
 
 bool is_image_path(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
