@@ -77,6 +77,15 @@ Eigen::Vector3d LinkTransport::kernel_gradient(int receiver, int source) const {
   return norm > limit ? Eigen::Vector3d(g * (limit / norm)) : g;
 }
 
+// Gradient (W m^-3) in node n's plane of the bin-summed irradiance its own links bring, from
+// the sources' bin-summed radiosities bsum (W m^-2, per node).
+Eigen::Vector3d LinkTransport::links_gradient(int n, const std::vector<double>& bsum) const {
+  Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+  for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l)
+    grad += m_links.factor[l] * bsum[m_links.source[l]] * kernel_gradient(n, m_links.source[l]);
+  return grad;
+}
+
 // Projected area of node n toward u (m^2): open-weighted when open fractions are given, unless
 // the node's open part does not face u at all.
 double LinkTransport::projected(int n, const Eigen::Vector3d& u) const {
@@ -100,9 +109,7 @@ std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b,
   std::vector<Eigen::Vector3d> total(nodes, Eigen::Vector3d::Zero());
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
     for (int n = r.begin(); n != r.end(); ++n) {
-      if (m_vec[n] >= 0) continue;  // a non-flat receiver's irradiance has no one plane
-      for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l)
-        total[n] += m_links.factor[l] * bsum[m_links.source[l]] * kernel_gradient(n, m_links.source[l]);
+      if (m_vec[n] < 0) total[n] = links_gradient(n, bsum);  // a non-flat one has no one plane
     }
   });
   std::vector<double> out(patches, 0.0);
@@ -187,11 +194,7 @@ void LinkTransport::gather() {
       // The linear push needs, per flat inner receiver, the gradient of its links' bin-summed
       // irradiance: O(1) per link from the sources' bin sums.
       if (m_gradient_push && m_vec[n] < 0 && !recv.leaf()) {
-        Eigen::Vector3d grad = Eigen::Vector3d::Zero();
-        for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l)
-          grad += m_links.factor[l] * m_node_bsum[m_links.source[l]] *
-                  kernel_gradient(n, m_links.source[l]);
-        m_own_gradient[n] = grad;
+        m_own_gradient[n] = links_gradient(n, m_node_bsum);
       }
       for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
         const int s = m_links.source[l];

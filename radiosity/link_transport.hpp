@@ -50,6 +50,7 @@ class LinkTransport {
   void gather();
   void push(RowMatrix& h);
   Eigen::Vector3d kernel_gradient(int receiver, int source) const;
+  Eigen::Vector3d links_gradient(int n, const std::vector<double>& bsum) const;
   double projected(int n, const Eigen::Vector3d& u) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
   float* vec(std::vector<float>& v, int n, int c) { return &v[(3 * m_vec[n] + c) * m_bins]; }

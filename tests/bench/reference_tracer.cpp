@@ -197,14 +197,13 @@ constexpr std::size_t max_adaptive_emitters = 256;
 
 // The cumulative choice of emitter faces for next events from origin (normal n): by the face's
 // solid angle x bin-summed radiance seen from there (up to max_adaptive_emitters faces; by area x
-// exitance beyond, or when point_weighted is false), 0 for faces that cannot light origin. The
-// last entry is the total (0: nothing can).
+// exitance beyond), 0 for faces that cannot light origin. The last entry is the total (0:
+// nothing can).
 std::vector<double> ReferenceTracer::emitter_choice(const Eigen::Vector3d& origin,
-                                                    const Eigen::Vector3d& n,
-                                                    bool point_weighted) const {
+                                                    const Eigen::Vector3d& n) const {
   const PatchMesh& mesh = m_scene.mesh;
   const std::size_t count = m_emitters.size();
-  const bool adaptive = point_weighted && count <= max_adaptive_emitters;
+  const bool adaptive = count <= max_adaptive_emitters;
   std::vector<double> cdf(count, 0.0);
   double total = 0.0;
   for (std::size_t k = 0; k < count; ++k) {
@@ -346,7 +345,7 @@ PointEstimate ReferenceTracer::estimate(const SamplePoint& p, std::uint64_t poin
   std::vector<double> batch_r(batches);
   // The point's next events choose their emitter by what it sends there: computed once.
   const std::vector<double> point_choice =
-      m_emitters.empty() ? std::vector<double>{0.0} : emitter_choice(p.x + m_epsilon * p.n, p.n, true);
+      m_emitters.empty() ? std::vector<double>{0.0} : emitter_choice(p.x + m_epsilon * p.n, p.n);
   for (int k = 0; k < batches; ++k) {
     s.h.setZero();
     for (int j = 0; j < n; ++j) {

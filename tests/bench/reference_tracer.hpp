@@ -76,8 +76,7 @@ class ReferenceTracer {
  private:
   struct Embree;
   struct PathState;
-  std::vector<double> emitter_choice(const Eigen::Vector3d& origin, const Eigen::Vector3d& n,
-                                     bool point_weighted) const;
+  std::vector<double> emitter_choice(const Eigen::Vector3d& origin, const Eigen::Vector3d& n) const;
   void add_direct(PathState& s, const Eigen::Vector3d& origin, const Eigen::Vector3d& n,
                   double u0, double u1, const std::vector<double>& choice) const;
   void trace_path(PathState& s, const SamplePoint& p, double u0, double u1, double v0, double v1,
@@ -90,7 +89,7 @@ class ReferenceTracer {
   std::vector<int> m_emitters;          // emitter faces
   std::vector<double> m_emitter_cdf;    // by area x bin-summed exitance, ends at 1
   std::vector<double> m_emitter_radiance;  // per emitter face: bin-summed radiance, W m^-2 sr^-1
-  std::vector<double> m_power_choice;      // emitter_choice by power (bounces), ends at 1
+  std::vector<double> m_power_choice;      // the choice by power (next events at bounces), ends at 1
   double m_emitted_w = 0;               // sum of area x exitance, W
   double m_epsilon = 1e-6;
 };
