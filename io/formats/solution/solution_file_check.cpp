@@ -75,9 +75,11 @@ std::string section_at(const std::string& xml, std::size_t at) {
 
 /// How many values the reader will expect in the array whose element is xml[at, end): from
 /// NumberOfTuples, else from the enclosing <Piece>; nullopt where only the data can tell
-/// (connectivity). Counts are capped so that their products cannot overflow.
+/// (connectivity: then at_least, when given, gets its section's cell count, one point per cell
+/// at the least). Counts are capped so that their products cannot overflow.
 std::optional<std::uint64_t> expected_values(const fs::path& file, const std::string& xml,
-                                             std::size_t at, std::size_t end) {
+                                             std::size_t at, std::size_t end,
+                                             std::uint64_t* at_least = nullptr) {
   const std::string section = section_at(xml, at);
   const auto name = attribute(xml, at, end, "Name");
   const auto components_text = attribute(xml, at, end, "NumberOfComponents");
@@ -98,6 +100,8 @@ std::optional<std::uint64_t> expected_values(const fs::path& file, const std::st
              piece_count("NumberOfStrips") + piece_count("NumberOfPolys");
   if (!tuples && !section.empty() && name == "offsets")
     tuples = piece_count(("NumberOf" + section).c_str());
+  if (!tuples && !section.empty() && name == "connectivity" && at_least)
+    *at_least = std::min<std::uint64_t>(piece_count(("NumberOf" + section).c_str()), 1ull << 40);
   if (!tuples) return std::nullopt;
   if (!components || *components == 0 || *components > (1u << 20) || *tuples > (1ull << 40))
     fail_input(file, "corrupted: the data array \"" + name.value_or("").substr(0, 40) +
@@ -303,7 +307,8 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
                              "save with appended data and base64 encoding off");
       const auto offset = count_of(attribute(xml, at, end, "offset"));
       if (!offset) fail_input(file, "corrupted: " + name + " has no valid offset");
-      const auto values = expected_values(file, xml, at, end);
+      std::uint64_t at_least = 0;
+      const auto values = expected_values(file, xml, at, end, &at_least);
       std::string text;
       const bool is_text = *type == "String";
       const std::uint64_t got = appended_bytes(file, in, a, *offset, is_text ? &text : nullptr);
@@ -316,6 +321,11 @@ void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) 
       if (!fits)
         fail_input(file, "corrupted: " + name + " does not hold the " + std::to_string(*values) +
                              " values it declares");
+      // A connectivity array of fewer values than its cells (a zero-block header under 233
+      // polygons made VTK read a null block table: SEGV in ReadBlock, found by fuzz_solution).
+      if (!values && got < at_least * *bytes)
+        fail_input(file, "corrupted: " + name + " holds fewer values than its " +
+                             std::to_string(at_least) + " cells need");
     }
   }
   in.clear();
