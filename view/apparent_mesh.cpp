@@ -51,37 +51,64 @@ double apparent_bend(const ObserverFrame& frame, const Eigen::Vector3d& p, const
 
 namespace {
 
-/// The level L (2^L equal pieces) at which every piece of the scene segment p-q bends by at
-/// most limit (radians) as seen, found by halving only the pieces that bend more; max_level at
-/// most.
-int bend_level(const ObserverFrame& frame, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-               double limit, int max_level, int depth = 0) {
-  if (depth >= max_level || apparent_bend(frame, p, q) <= limit) return depth;
-  const Eigen::Vector3d mid = 0.5 * (p + q);
-  return std::max(bend_level(frame, p, mid, limit, max_level, depth + 1),
-                  bend_level(frame, mid, q, limit, max_level, depth + 1));
-}
+/// A patch edge's split: its interior points in order from its lower vertex id, as steps of
+/// 2^-unit of its length (unit = ApparentMeshOptions::max_level), with the depth at which each
+/// was made (1 = the midpoint, 2 = the quarter points, ...). The points of depth <= c are the
+/// split capped at level c: a point exists only where every coarser point around it does.
+struct EdgeSplit {
+  std::vector<long long> steps;
+  std::vector<int> depth;
 
-/// Subdivision levels: per undirected patch edge (edge_key), the level its bend needs, and per
-/// face the least level of its three edges (a face is split no finer than its straightest
-/// edge; its finer edges are met by fans, see MeshBuilder::add_cell).
-struct Levels {
-  std::vector<int> face;
-  std::unordered_map<long long, int> edge;
+  /// Points made at depth c or less.
+  long long points(int c) const {
+    return std::count_if(depth.begin(), depth.end(), [c](int d) { return d <= c; });
+  }
+  /// The largest level d <= c whose 2^d equal pieces all appear (every point of depth <= d).
+  int complete_level(int c) const {
+    std::vector<long long> made(c + 2, 0);
+    for (int d : depth)
+      if (d <= c) ++made[d];
+    int level = 0;
+    while (level < c && made[level + 1] == (1LL << level)) ++level;
+    return level;
+  }
 };
 
-/// Triangles the builder makes for a face at level f with edge levels e (fans add about one
-/// triangle per extra edge point).
-long long triangle_estimate(int f, const std::array<int, 3>& e) {
+/// Halve the piece p-q (steps s0..s1 of its edge, made at `depth`) while it bends by more than
+/// limit (radians) as seen, at most to max_level; appends the points in order along the edge.
+void split_edge(const ObserverFrame& frame, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                long long s0, long long s1, int depth, double limit, int max_level,
+                EdgeSplit& out) {
+  if (depth >= max_level || apparent_bend(frame, p, q) <= limit) return;
+  const Eigen::Vector3d mid = 0.5 * (p + q);
+  const long long sm = (s0 + s1) / 2;
+  split_edge(frame, p, mid, s0, sm, depth + 1, limit, max_level, out);
+  out.steps.push_back(sm);
+  out.depth.push_back(depth + 1);
+  split_edge(frame, mid, q, sm, s1, depth + 1, limit, max_level, out);
+}
+
+/// Subdivision: per undirected patch edge (edge_key), its split; per face the level of its
+/// interior grid, the least complete level of its three edges (a face is split no finer than
+/// its straightest edge; its edges' other points are met by fans, see MeshBuilder::add_cell).
+struct Levels {
+  std::vector<int> face;
+  std::unordered_map<long long, EdgeSplit> edge;
+};
+
+/// Triangles the builder makes for a face at level f whose edges carry `points` interior
+/// points (fans add about one triangle per point beyond the grid's 2^f - 1 per edge).
+long long triangle_estimate(int f, const std::array<long long, 3>& points) {
   long long count = 1LL << (2 * f);
-  for (int level : e) count += (1LL << level) - (1LL << f);
+  for (long long p : points) count += p + 1 - (1LL << f);
   return count;
 }
 
 Levels subdivision_levels(const PatchMesh& mesh, const ObserverFrame& frame,
                           const ApparentMeshOptions& options) {
   const double limit = options.max_edge_angle_deg * std::numbers::pi / 180.0;
-  std::vector<std::array<int, 2>> ends;
+  const int unit = std::max(0, options.max_level);
+  std::vector<std::array<int, 2>> ends;  // (lower, higher vertex id)
   std::unordered_map<long long, int> index;
   std::vector<std::array<int, 3>> face_edges(mesh.face_count());
   for (int f = 0; f < mesh.face_count(); ++f) {
@@ -90,34 +117,50 @@ Levels subdivision_levels(const PatchMesh& mesh, const ObserverFrame& frame,
       const int a = t[(z + 1) % 3], b = t[(z + 2) % 3];
       auto [it, added] = index.try_emplace(edge_key(a, b, mesh.vertex_count()),
                                            static_cast<int>(ends.size()));
-      if (added) ends.push_back({a, b});
+      if (added) ends.push_back({std::min(a, b), std::max(a, b)});
       face_edges[f][z] = it->second;
     }
   }
-  std::vector<int> wanted(ends.size());
-  const int top = std::max(0, options.max_level);
+  std::vector<EdgeSplit> split(ends.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, ends.size()), [&](const auto& r) {
     for (size_t e = r.begin(); e != r.end(); ++e)
-      wanted[e] = bend_level(frame, mesh.point(ends[e][0]), mesh.point(ends[e][1]), limit, top);
+      split_edge(frame, mesh.point(ends[e][0]), mesh.point(ends[e][1]), 0, 1LL << unit, 0, limit,
+                 unit, split[e]);
   });
   // Lower the cap until the mesh fits max_triangles.
-  int cap = top;
+  int cap = unit;
   for (;; --cap) {
-    long long triangles = 0;
-    for (const auto& fe : face_edges) {
-      std::array<int, 3> e{};
-      for (int z = 0; z < 3; ++z) e[z] = std::min(wanted[fe[z]], cap);
-      triangles += triangle_estimate(std::min({e[0], e[1], e[2]}), e);
+    std::vector<long long> points(split.size());
+    std::vector<int> complete(split.size());
+    for (size_t e = 0; e < split.size(); ++e) {
+      points[e] = split[e].points(cap);
+      complete[e] = split[e].complete_level(cap);
     }
+    long long triangles = 0;
+    for (const auto& fe : face_edges)
+      triangles += triangle_estimate(
+          std::min({complete[fe[0]], complete[fe[1]], complete[fe[2]]}),
+          {points[fe[0]], points[fe[1]], points[fe[2]]});
     if (triangles <= options.max_triangles || cap == 0) break;
   }
   Levels levels;
+  std::vector<int> complete(split.size());
+  for (size_t e = 0; e < split.size(); ++e) {
+    complete[e] = split[e].complete_level(cap);
+    EdgeSplit capped;
+    for (size_t i = 0; i < split[e].steps.size(); ++i)
+      if (split[e].depth[i] <= cap) {
+        capped.steps.push_back(split[e].steps[i]);
+        capped.depth.push_back(split[e].depth[i]);
+      }
+    split[e] = std::move(capped);
+  }
   levels.face.resize(mesh.face_count());
   for (int f = 0; f < mesh.face_count(); ++f) {
     const auto& fe = face_edges[f];
-    levels.face[f] = std::min({wanted[fe[0]], wanted[fe[1]], wanted[fe[2]], cap});
+    levels.face[f] = std::min({complete[fe[0]], complete[fe[1]], complete[fe[2]]});
   }
-  for (const auto& [key, e] : index) levels.edge[key] = std::min(wanted[e], cap);
+  for (const auto& [key, e] : index) levels.edge.emplace(key, std::move(split[e]));
   return levels;
 }
 
@@ -139,10 +182,11 @@ struct VertexKeyHash {
 /// Topology and scene-frame points; shading and apparent positions come later, in parallel.
 class MeshBuilder {
  public:
-  /// edge_levels: every patch edge's level (edge_key), at least that of the faces beside it.
+  /// edges: every patch edge's split (edge_key), with steps in units of 2^-unit of its length;
+  /// it holds at least the grid points of the faces beside it.
   MeshBuilder(const PatchMesh& mesh, ApparentMesh& out,
-              const std::unordered_map<long long, int>& edge_levels, int max_level)
-      : m_mesh(mesh), m_out(out), m_edge_levels(edge_levels), m_max_level(max_level) {}
+              const std::unordered_map<long long, EdgeSplit>& edges, int unit)
+      : m_mesh(mesh), m_out(out), m_edges(edges), m_max_level(unit) {}
 
   /// Split the face into 4^level triangles; grid points are barycentric k = (n - i - j, i, j)
   /// over n = 2^level. Face edge z is the one where k[z] = 0.
@@ -150,15 +194,15 @@ class MeshBuilder {
     const int n = 1 << level;
     const auto corner = m_mesh.triangle(face);
     m_grid.assign((n + 1) * (n + 1), -1);
-    std::array<int, 3> edge_level{};
+    std::array<const EdgeSplit*, 3> edge{};
     for (int z = 0; z < 3; ++z)
-      edge_level[z] = m_edge_levels.at(
+      edge[z] = &m_edges.at(
           edge_key(corner[(z + 1) % 3], corner[(z + 2) % 3], m_mesh.vertex_count()));
     for (int j = 0; j < n; ++j)
       for (int i = 0; i + j < n; ++i) {
-        add_cell(face, level, {{{i, j}, {i + 1, j}, {i, j + 1}}}, corner, edge_level);
+        add_cell(face, level, {{{i, j}, {i + 1, j}, {i, j + 1}}}, corner, edge);
         if (i + j + 2 <= n)
-          add_cell(face, level, {{{i + 1, j}, {i + 1, j + 1}, {i, j + 1}}}, corner, edge_level);
+          add_cell(face, level, {{{i + 1, j}, {i + 1, j + 1}, {i, j + 1}}}, corner, edge);
       }
   }
 
@@ -195,11 +239,11 @@ class MeshBuilder {
 
   std::array<int, 3> barycentric(GridPoint p, int n) const { return {n - p[0] - p[1], p[0], p[1]}; }
 
-  /// One grid triangle (counter-clockwise as the face). Its edges on a face edge split finer
-  /// than `level` get that edge's points, and the cell becomes a fan: from the opposite corner
-  /// if one edge is split, else from the cell's centre.
+  /// One grid triangle (counter-clockwise as the face). Its edges on a face edge whose split
+  /// has points between the cell's corners get those points, and the cell becomes a fan: from
+  /// the opposite corner if one edge has points, else from the cell's centre.
   void add_cell(int face, int level, const std::array<GridPoint, 3>& cell,
-                const std::array<int, 3>& corner, const std::array<int, 3>& edge_level) {
+                const std::array<int, 3>& corner, const std::array<const EdgeSplit*, 3>& edge) {
     const int n = 1 << level;
     std::vector<int> ring;  // the cell's boundary, counter-clockwise
     int split_edges = 0, split_at = 0;
@@ -208,17 +252,13 @@ class MeshBuilder {
       int& cached = m_grid[cell[e][1] * (n + 1) + cell[e][0]];
       if (cached < 0) cached = vertex(face, level, a, corner);
       ring.push_back(cached);
-      int fine = level;
-      for (int z = 0; z < 3; ++z)
-        if (a[z] == 0 && b[z] == 0) fine = std::max(fine, edge_level[z]);
-      if (fine == level) continue;
-      ++split_edges;
-      split_at = static_cast<int>(ring.size()) - 1;
-      const int m = 1 << (fine - level);
-      for (int t = 1; t < m; ++t) {
-        std::array<int, 3> k{};
-        for (int c = 0; c < 3; ++c) k[c] = a[c] * (m - t) + b[c] * t;
-        ring.push_back(vertex(face, fine, k, corner));
+      for (int z = 0; z < 3; ++z) {
+        if (a[z] != 0 || b[z] != 0) continue;
+        const int start = static_cast<int>(ring.size()) - 1;
+        if (add_edge_points(face, level, a, b, z, corner, *edge[z], ring)) {
+          ++split_edges;
+          split_at = start;
+        }
       }
     }
     const int size = static_cast<int>(ring.size());
@@ -241,6 +281,35 @@ class MeshBuilder {
     }
   }
 
+  /// Appends to ring the points of face edge z's split strictly between the cell's corners a
+  /// and b (barycentric at `level`), in order from a to b; whether there were any.
+  bool add_edge_points(int face, int level, const std::array<int, 3>& a,
+                       const std::array<int, 3>& b, int z, const std::array<int, 3>& corner,
+                       const EdgeSplit& split, std::vector<int>& ring) {
+    const int c0 = (z + 1) % 3, c1 = (z + 2) % 3;
+    const int lo = corner[c0] < corner[c1] ? c0 : c1, hi = lo == c0 ? c1 : c0;
+    const int shift = m_max_level - level;
+    const long long sa = static_cast<long long>(a[hi]) << shift;
+    const long long sb = static_cast<long long>(b[hi]) << shift;
+    const long long unit = 1LL << m_max_level;
+    const std::vector<long long>& s = split.steps;
+    const size_t before = ring.size();
+    const auto add = [&](long long step) {
+      std::array<int, 3> k{};
+      k[lo] = static_cast<int>(unit - step);
+      k[hi] = static_cast<int>(step);
+      ring.push_back(vertex(face, m_max_level, k, corner));
+    };
+    if (sa < sb) {
+      for (auto it = std::upper_bound(s.begin(), s.end(), sa); it != s.end() && *it < sb; ++it)
+        add(*it);
+    } else {
+      for (auto it = std::lower_bound(s.begin(), s.end(), sa); it != s.begin() && *(it - 1) > sb;)
+        add(*--it);
+    }
+    return ring.size() > before;
+  }
+
   /// A vertex of this face alone at barycentric coordinates w (summing to 1).
   int interior_vertex(int face, const Eigen::Vector3d& w, const std::array<int, 3>& corner) {
     m_out.vertex_patch.push_back(face);
@@ -259,8 +328,8 @@ class MeshBuilder {
 
   const PatchMesh& m_mesh;
   ApparentMesh& m_out;
-  const std::unordered_map<long long, int>& m_edge_levels;
-  int m_max_level;
+  const std::unordered_map<long long, EdgeSplit>& m_edges;
+  int m_max_level;  // the unit of edge steps: 2^-m_max_level of an edge
   std::vector<int> m_grid;  // the current face's grid vertices, (n + 1)^2, -1 = not made yet
   std::unordered_map<VertexKey, int, VertexKeyHash> m_shared;
 };
@@ -272,11 +341,9 @@ ApparentMesh build_apparent_mesh(const SceneView& view, const Shader& shader,
                                  const ApparentMeshOptions& options) {
   const PatchMesh& mesh = view.mesh();
   const Levels levels = subdivision_levels(mesh, frame, options);
-  int top = 0;
-  for (const auto& [key, level] : levels.edge) top = std::max(top, level);
   ApparentMesh out;
   out.camera_axes = camera != nullptr;
-  MeshBuilder builder(mesh, out, levels.edge, top);
+  MeshBuilder builder(mesh, out, levels.edge, std::max(0, options.max_level));
   for (int f = 0; f < mesh.face_count(); ++f) builder.add_face(f, levels.face[f]);
 
   const size_t n = out.vertex_patch.size();

@@ -13,16 +13,18 @@
 
 namespace relrad {
 
-/// Subdivision controls. A straight patch edge is seen curved (aberration); it is split into
-/// 2^L equal pieces, L the smallest level at which every piece bends by at most
-/// max_edge_angle_deg as seen (apparent_bend), found by halving only the pieces that bend more,
-/// capped at max_level. A patch is split uniformly to the level of its least-split edge, and
-/// fans its boundary cells to its finer edges' points: patches far away or seen straight stay
-/// whole. If the mesh would exceed about max_triangles, max_level is lowered until it fits.
-/// The default bend, 0.02 degrees, is a quarter of a pixel at 640x480 and a 40 degree field.
+/// Subdivision controls. A straight patch edge is seen curved (aberration); it is halved, and
+/// its halves halved, only where a piece bends by more than max_edge_angle_deg as seen
+/// (apparent_bend), at most max_level times, so its pieces are short only where it curves. A
+/// patch's interior is split uniformly to the coarsest level at which all three of its edges
+/// are split at least evenly, and its boundary cells fan to its edges' further points: patches
+/// far away or seen straight stay whole. If the mesh would exceed about max_triangles,
+/// max_level is lowered until it fits. The default bend, 0.02 degrees, is a quarter of a pixel
+/// at 640x480 and a 40 degree field; 10 levels (pieces of 1/1024 of an edge) keep it on the
+/// patches beside an observer at 0.9c.
 struct ApparentMeshOptions {
   double max_edge_angle_deg = 0.02;
-  int max_level = 6;
+  int max_level = 10;
   long long max_triangles = 4'000'000;
 };
 

@@ -17,10 +17,13 @@
 
 #include "io/formats/fields/fields_file.hpp"
 #include "io/formats/solution/solution_file.hpp"
+#include "tests/support/apparent_edges.hpp"
 #include "view/apparent_mesh.hpp"
 #include "view/observer_fields.hpp"
 
 using namespace relrad;
+using relrad::test::largest_patch_edge_bend;
+using relrad::test::sampled_bend;
 
 namespace {
 
@@ -69,27 +72,37 @@ void uniform_rule(const PatchMesh& mesh, const ObserverFrame& frame, long long& 
       const int n = 1 << edge_level[edge_key(t[e], t[(e + 1) % 3], mesh.vertex_count())];
       const Eigen::Vector3d a = mesh.point(t[e]), b = mesh.point(t[(e + 1) % 3]);
       for (int k = 0; k < n; ++k)
-        bend = std::max(bend, apparent_bend(frame, a + (b - a) * (double(k) / n),
-                                            a + (b - a) * (double(k + 1) / n)));
+        bend = std::max(bend, sampled_bend(frame, a + (b - a) * (double(k) / n),
+                                           a + (b - a) * (double(k + 1) / n)));
     }
   }
 }
 
-/// Builds and writes the adaptive mesh at bend limit_deg; prints cells, bytes and times.
+/// Builds and writes the adaptive mesh at bend limit_deg; prints cells, bytes and times. With
+/// target_deg, the limit is lowered (at most 8 times) until the measured bend is at most it:
+/// the builder samples 3 points of a piece, the measure 15, so the limit alone can overshoot.
 void adaptive(const SceneView& view, const Shader& shader, const Camera& camera, double limit_deg,
-              const char* label) {
+              const char* label, double target_deg = 0.0) {
   ApparentMeshOptions options;
   options.max_edge_angle_deg = limit_deg;
-  const auto t0 = std::chrono::steady_clock::now();
-  const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera, options);
+  ApparentMesh mesh;
+  double measured = 0.0, build_s = 0.0;
+  for (int attempt = 0; attempt < 9; ++attempt) {
+    const auto t0 = std::chrono::steady_clock::now();
+    mesh = build_apparent_mesh(view, shader, camera.frame(), &camera, options);
+    build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    measured = largest_patch_edge_bend(mesh, view.mesh(), camera.frame()) / degree;
+    if (!(target_deg > 0.0) || measured <= target_deg) break;
+    options.max_edge_angle_deg *= 0.98 * target_deg / measured;
+  }
   const auto t1 = std::chrono::steady_clock::now();
   const auto file = std::filesystem::temp_directory_path() / "bench_apparent_mesh.vtp";
   write_apparent_mesh(file, mesh, camera, ToneSettings{}, FileTime{}, {});
   const auto t2 = std::chrono::steady_clock::now();
-  std::printf("adaptive, %-22s bend <= %.4f deg: %9zu cells, %9zu points, %6.2f MB; build %.2f s, write %.2f s\n",
-              label, limit_deg, mesh.triangles.size(), mesh.positions.size(),
-              std::filesystem::file_size(file) / 1e6,
-              std::chrono::duration<double>(t1 - t0).count(),
+  std::printf("adaptive, %-22s limit %.4f deg, measured bend %.4f deg: %9zu cells, %9zu points, "
+              "%6.2f MB; build %.2f s, write %.2f s\n",
+              label, options.max_edge_angle_deg, measured, mesh.triangles.size(),
+              mesh.positions.size(), std::filesystem::file_size(file) / 1e6, build_s,
               std::chrono::duration<double>(t2 - t1).count());
   std::filesystem::remove(file);
 }
@@ -122,9 +135,10 @@ int main(int argc, char** argv) {
   long long uniform_triangles = 0;
   double uniform_bend = 0.0;
   uniform_rule(view.mesh(), camera.frame(), uniform_triangles, uniform_bend);
-  std::printf("uniform rule (0.5 deg pieces, counted): %9lld cells; patch edges bend <= %.4f deg\n",
+  std::printf("uniform rule (0.5 deg pieces, counted): %9lld cells; measured bend of patch edges %.4f deg\n",
               uniform_triangles, uniform_bend / degree);
-  adaptive(view, shader, camera, uniform_bend / degree, "at the uniform's bend,");
+  adaptive(view, shader, camera, uniform_bend / degree, "at the uniform's bend,",
+           uniform_bend / degree);
   adaptive(view, shader, camera, ApparentMeshOptions{}.max_edge_angle_deg, "at the default,");
   return 0;
 }

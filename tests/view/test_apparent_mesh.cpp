@@ -10,6 +10,7 @@
 
 #include "mesh/primitives.hpp"
 #include "tests/radiosity/solver_scenes.hpp"
+#include "tests/support/apparent_edges.hpp"
 #include "view/aberration.hpp"
 #include "view/apparent_mesh.hpp"
 #include "view/observer_fields.hpp"
@@ -203,36 +204,6 @@ TEST(ApparentMesh, MixedLevelsStayWatertight) {
   }
 }
 
-/// Largest bend (radians), sampled at 15 points of each, of the mesh's edges that lie on an
-/// edge of their patch: the apparent lines of the scene's edges.
-double largest_patch_edge_bend(const ApparentMesh& mesh, const PatchMesh& patches,
-                               const ObserverFrame& frame) {
-  double largest = 0.0;
-  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-    const auto corner = patches.triangle(mesh.triangle_patch[i]);
-    for (int e = 0; e < 3; ++e) {
-      const Eigen::Vector3d p = mesh.scene_position_m[mesh.triangles[i][e]];
-      const Eigen::Vector3d q = mesh.scene_position_m[mesh.triangles[i][(e + 1) % 3]];
-      bool on_edge = false;
-      for (int z = 0; z < 3; ++z) {
-        const Eigen::Vector3d a = patches.point(corner[z]), b = patches.point(corner[(z + 1) % 3]);
-        const Eigen::Vector3d u = (b - a).normalized();
-        // 1e-12 m: sub-vertices are exact barycentric mixes, up to rounding.
-        const auto off = [&](const Eigen::Vector3d& x) { return ((x - a) - (x - a).dot(u) * u).norm(); };
-        on_edge = on_edge || (off(p) < 1e-12 && off(q) < 1e-12);
-      }
-      if (!on_edge) continue;
-      const Eigen::Vector3d ap = apparent_position(frame, p), aq = apparent_position(frame, q);
-      const Eigen::Vector3d n = ap.cross(aq).normalized();
-      for (int k = 1; k < 16; ++k) {
-        const Eigen::Vector3d m = apparent_position(frame, p + (q - p) * (k / 16.0)).normalized();
-        largest = std::max(largest, std::asin(std::abs(n.dot(m))));
-      }
-    }
-  }
-  return largest;
-}
-
 TEST(ApparentMesh, PatchEdgesBendByAtMostTheAngle) {
   const SceneView view(box_solution());
   const Camera camera(observer(Eigen::Vector3d(0.0, 0.0, 0.9)));
@@ -254,10 +225,36 @@ TEST(ApparentMesh, PatchEdgesBendByAtMostTheAngle) {
     // The builder checks each piece at 1/4, 1/2 and 3/4 of it; 15 points find the bend between
     // those. A piece's bend is near a parabola in its length, peaking near the middle, so the
     // peak between samples exceeds the sampled largest by well under 10%.
-    const double bend = largest_patch_edge_bend(mesh, view.mesh(), camera.frame());
+    const double bend = test::largest_patch_edge_bend(mesh, view.mesh(), camera.frame());
     EXPECT_LT(bend, 1.1 * limit) << limit_deg << " deg";
     EXPECT_GT(bend, 0.1 * limit) << limit_deg << " deg: split far more than needed";
   }
+}
+
+TEST(ApparentMesh, AnEdgeIsSplitFinelyOnlyWhereItCurves) {
+  // A patch edge that runs from beside the observer into the distance curves strongly near the
+  // observer and hardly far away: its pieces must be short there and long here. A split into
+  // 2^L equal pieces (what relrad did before) would make every piece of an edge equally long.
+  const SceneView view(box_solution());
+  const Camera camera(observer(Eigen::Vector3d(0.0, 0.0, 0.9)));
+  const Shader shader(view, 0.9, {});
+  ApparentMeshOptions options;
+  options.max_edge_angle_deg = 0.002;
+  const ApparentMesh mesh = build_apparent_mesh(view, shader, camera.frame(), &camera, options);
+  // Pieces (scene length, m) of each patch edge, keyed by its corner vertex ids.
+  std::map<std::pair<int, int>, std::vector<double>> pieces;
+  test::for_each_patch_edge_piece(
+      mesh, view.mesh(), [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, int lo, int hi) {
+        pieces[{lo, hi}].push_back((q - p).norm());
+      });
+  double widest_ratio = 0.0;
+  for (const auto& [edge, lengths] : pieces) {
+    const auto [lo, hi] = std::minmax_element(lengths.begin(), lengths.end());
+    widest_ratio = std::max(widest_ratio, *hi / *lo);
+  }
+  // Pieces are halves of halves, so an unequal split has a ratio of 2 or more; an equal split
+  // has 1, up to rounding.
+  EXPECT_GE(widest_ratio, 2.0 - 1e-9);
 }
 
 TEST(ApparentMesh, OnlyPatchesWhoseEdgesBendAreSplit) {
