@@ -49,17 +49,66 @@ double meshing_work(const TriMesh& clean, double edge) {
 /// whose meshing the memory guard watches.
 constexpr long grid_face_cap = 1L << 26;
 
+/// Appends from's vertices and faces to into (no vertex shared between them).
+void append_mesh(TriMesh& into, const TriMesh& from) {
+  const int base = static_cast<int>(into.n_vertices());
+  for (TriMesh::VertexHandle v : from.vertices()) into.add_vertex(from.point(v));
+  for (TriMesh::FaceHandle f : from.faces()) {
+    std::array<TriMesh::VertexHandle, 3> v;
+    int k = 0;
+    for (TriMesh::VertexHandle w : from.fv_range(f)) v[k++] = TriMesh::VertexHandle(base + w.idx());
+    into.add_face(v[0], v[1], v[2]);
+  }
+}
+
+TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& options,
+                     const SurfaceContacts& contacts);
+
+/// A surface of several planes with contact lines in some: each such plane meshed along its
+/// lines (contact_mesh.hpp), the other faces as a surface without contacts. nullopt when a
+/// plane's constrained mesh fails (the caller meshes the surface whole).
+std::optional<TriMesh> mesh_by_parts(double target, const MeshingOptions& options,
+                                     const SurfaceContacts& contacts) {
+  TriMesh out, rest = contacts.rest;
+  for (const ContactPart& part : contacts.parts) {
+    // A plane smaller than an element (a chair leg's side where a rail meets it) would get
+    // triangles for its contact lines alone; it is meshed with the rest.
+    if (mesh_area(part.mesh) < 0.25 * target * target) {
+      append_mesh(rest, part.mesh);
+      continue;
+    }
+    std::optional<TriMesh> mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false);
+    if (!mesh) return std::nullopt;
+    append_mesh(out, *mesh);
+  }
+  if (rest.n_faces() > 0) append_mesh(out, mesh_surface(rest, target, options, {}));
+  return out;
+}
+
 /// One surface meshed at target (m; <= 0 keeps its triangles), creases split. A planar surface
 /// that others stand on is meshed along its contact lines (contact_mesh.hpp), so that no element
-/// straddles the line between lit floor and the dark under a block; surfaces made of
-/// quadrilaterals (rectangles, boxes, OBJ quads) become a structured grid (grid_mesh.hpp), in a
-/// small fraction of CGAL's time; the rest are remeshed isotropically by CGAL.
+/// straddles the line between lit floor and the dark under a block, and so is each such plane
+/// of a surface of several; surfaces made of quadrilaterals (rectangles, boxes, OBJ quads)
+/// become a structured grid (grid_mesh.hpp), in a small fraction of CGAL's time; the rest are
+/// remeshed isotropically by CGAL.
 TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& options,
-                     const std::vector<Segment>& contacts) {
+                     const SurfaceContacts& contacts) {
   const double sharp_angle_deg = options.sharp_angle_deg;
-  if (target > 0 && !contacts.empty())
-    if (std::optional<TriMesh> mesh = contact_mesh(clean, contacts, target, grid_face_cap))
+  if (target > 0 && contacts.parts.size() == 1 && contacts.rest.n_faces() == 0) {
+    // CGAL's graded mesh where it stays within 4x of the faces of the area and of the contact
+    // lines (a block on a floor); where many close lines (window frames 1 mm before the glass,
+    // the legs of 60 desks and chairs) would make it grade far beyond that, the ungraded one.
+    const std::vector<Segment>& segments = contacts.parts[0].segments;
+    const double budget = 4.0 * (3.0 * mesh_area(clean) / (target * target) + segments.size());
+    if (std::optional<TriMesh> mesh = contact_mesh(clean, segments, target,
+                                                   static_cast<long>(std::min<double>(budget, grid_face_cap))))
       return split_sharp_vertices(*mesh, sharp_angle_deg);
+    if (std::optional<TriMesh> mesh = contact_mesh(clean, segments, target, grid_face_cap, false))
+      return split_sharp_vertices(*mesh, sharp_angle_deg);
+  } else if (target > 0 && !contacts.parts.empty()) {
+    if (std::optional<TriMesh> mesh = mesh_by_parts(target, options, contacts))
+      return split_sharp_vertices(*mesh, sharp_angle_deg);
+  }
   if (target > 0 && options.grid)
     if (std::optional<TriMesh> grid = grid_mesh(clean, target, grid_face_cap))
       return split_sharp_vertices(*grid, sharp_angle_deg);
@@ -68,20 +117,20 @@ TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& 
   return split_sharp_vertices(mesh, sharp_angle_deg);
 }
 
-/// Per surface, its contact segments (contact_mesh.hpp) when options.contacts; the tolerance
-/// is 1e-5 of the scene's bounding-box diagonal (0.01 mm in a 1 m box). Overlays count up to
-/// 1e-3 of it (1 mm), the solver's default smallest element: the penumbra of a gap that
-/// narrow is below what any element resolves, so the outline is a sharp shadow line.
-std::vector<std::vector<Segment>> all_contacts(const std::vector<TriMesh>& clean,
-                                               const MeshingOptions& options) {
-  std::vector<std::vector<Segment>> contacts(clean.size());
+/// Per surface, its contacts (contact_mesh.hpp) when options.contacts; the tolerance is 1e-5
+/// of the scene's bounding-box diagonal (0.01 mm in a 1 m box). Overlays count up to 1e-3 of
+/// it (1 mm), the solver's default smallest element: the penumbra of a gap that narrow is below
+/// what any element resolves, so the outline is a sharp shadow line.
+std::vector<SurfaceContacts> all_contacts(const std::vector<TriMesh>& clean,
+                                          const MeshingOptions& options) {
+  std::vector<SurfaceContacts> contacts(clean.size());
   if (!options.contacts) return contacts;
   Eigen::AlignedBox3d box;
   for (const TriMesh& m : clean) box.extend(mesh_bounds(m));
   if (box.isEmpty()) return contacts;
   const double tolerance = 1e-5 * box.diagonal().norm();
   tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {
-    contacts[s] = contact_segments(clean, static_cast<int>(s), tolerance, 100.0 * tolerance);
+    contacts[s] = surface_contacts(clean, static_cast<int>(s), tolerance, 100.0 * tolerance);
   });
   return contacts;
 }
@@ -118,7 +167,7 @@ void edge_statistics(const PatchMesh& patches, const std::vector<double>& target
 /// surfaces remeshed again from their clean input; the closest result is kept.
 void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<int>& automatic,
                          int fixed_faces, const MeshingOptions& options,
-                         const std::vector<std::vector<Segment>>& contacts,
+                         const std::vector<SurfaceContacts>& contacts,
                          std::vector<TriMesh>& meshed, std::vector<double>& target,
                          MeshingReport& report, MeshingProgress& progress) {
   const int wanted = std::max(options.patch_count - fixed_faces, 2 * static_cast<int>(automatic.size()));
@@ -199,7 +248,7 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
     if (surfaces[i].target_edge_m > 0 || options.patch_count <= 0)
       progress.plan(meshing_work(clean[i], surfaces[i].target_edge_m));
   }
-  const std::vector<std::vector<Segment>> contacts = all_contacts(clean, options);
+  const std::vector<SurfaceContacts> contacts = all_contacts(clean, options);
   for (std::size_t i = 0; i < n; ++i) {
     if (surfaces[i].target_edge_m <= 0 && options.patch_count > 0) {
       automatic.push_back(static_cast<int>(i));

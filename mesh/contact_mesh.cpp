@@ -144,9 +144,12 @@ void add_overlay_outline(const TriMesh& surface, const PlaneFrame& plane, const 
 
 }  // namespace
 
-std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
-                                      double overlay_gap_m) {
-  const TriMesh& surface = clean[s];
+namespace {
+
+/// The contact segments of the planar mesh surface among the clean surfaces, skipping clean[skip]
+/// (-1: none), as contact_segments describes.
+std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMesh>& clean,
+                                 int skip, double tolerance_m, double overlay_gap_m) {
   if (surface.n_faces() == 0 || surface.n_faces() > max_input_triangles) return {};
   const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
   if (!plane) return {};
@@ -158,12 +161,14 @@ std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, 
   const double cos_leave = std::cos(8.0 * std::numbers::pi / 180.0);
   std::vector<Segment> segments;
   for (std::size_t t = 0; t < clean.size(); ++t) {
-    if (static_cast<int>(t) == s) continue;
+    if (static_cast<int>(t) == skip) continue;
     const TriMesh& other = clean[t];
     for (TriMesh::EdgeHandle e : other.edges()) {
       const TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
       const Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
-      if (!(std::abs(plane->height(p)) <= tolerance_m && std::abs(plane->height(q)) <= tolerance_m)) continue;
+      // Up to the overlay gap: a box hung 1 mm under a ceiling hides the ceiling above it.
+      const double near_m = std::max(tolerance_m, overlay_gap_m);
+      if (!(std::abs(plane->height(p)) <= near_m && std::abs(plane->height(q)) <= near_m)) continue;
       if ((p - q).norm() <= tolerance_m) continue;
       bool leaves = false;
       for (TriMesh::HalfedgeHandle side : {h, other.opposite_halfedge_handle(h)}) {
@@ -176,15 +181,138 @@ std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, 
       if (!leaves) continue;
       const Eigen::Vector2d p2 = plane->to_2d(p), q2 = plane->to_2d(q);
       if (!inside(p2) || !inside(q2) || on_boundary(surface, *plane, p2, q2, tolerance_m)) continue;
-      segments.push_back({p, q});
+      segments.push_back({plane->to_3d(p2.x(), p2.y()), plane->to_3d(q2.x(), q2.y())});
     }
     add_overlay_outline(surface, *plane, other, tolerance_m, overlay_gap_m, inside, segments);
   }
   return segments;
 }
 
+/// Constraints and Steiner points without CGAL's refinement: each line cut into pieces of at
+/// most target_m, then the points of a square grid of spacing target_m that lie inside the
+/// triangles and at least target_m / 3 from every line. CGAL's mesher keeps its angle bound by
+/// splitting every constraint that a nearby point encroaches: around the 1 mm gaps and 2 cm
+/// legs of a furnished room that grading made 5-10x the triangles. Here triangles next to a
+/// contact may be thin, and their number is about twice area / target^2 plus the lines' pieces.
+void insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segment>& lines,
+                     const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, double target_m) {
+  const auto distance = [](const Eigen::Vector2d& x, const std::array<Eigen::Vector2d, 2>& s) {
+    const Eigen::Vector2d d = s[1] - s[0];
+    const double t = d.squaredNorm() > 0 ? std::clamp((x - s[0]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    return (x - s[0] - t * d).norm();
+  };
+  std::vector<std::array<Eigen::Vector2d, 2>> whole;
+  Eigen::AlignedBox2d box;
+  for (const Segment& s : lines) {
+    whole.push_back({plane.to_2d(s[0]), plane.to_2d(s[1])});
+    box.extend(whole.back()[0]);
+    box.extend(whole.back()[1]);
+  }
+  if (box.isEmpty()) return;
+  // A cut point within 1% of target_m of another line would make an edge as short as that
+  // distance where the lines' crossing lands next to it: it is left out.
+  std::vector<std::array<Eigen::Vector2d, 2>> pieces;
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    const auto [a, b] = whole[i];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / target_m)));
+    Eigen::Vector2d from = a;
+    for (int k = 1; k <= n; ++k) {
+      const Eigen::Vector2d to = k == n ? b : Eigen::Vector2d(a + (b - a) * (double(k) / n));
+      if (k < n && std::any_of(whole.begin(), whole.end(), [&](const auto& other) {
+            return &other != &whole[i] && distance(to, other) < 0.01 * target_m;
+          }))
+        continue;
+      pieces.push_back({from, to});
+      cdt.insert_constraint(Kernel::Point_2(from.x(), from.y()), Kernel::Point_2(to.x(), to.y()));
+      from = to;
+    }
+  }
+  const Eigen::Vector2d extent = box.sizes();
+  const long nx = static_cast<long>(extent.x() / target_m), ny = static_cast<long>(extent.y() / target_m);
+  // Centred in the box, so a square gets a symmetric grid.
+  const Eigen::Vector2d start = box.min() + 0.5 * (extent - target_m * Eigen::Vector2d(nx, ny));
+  std::vector<Kernel::Point_2> points;
+  for (long i = 0; i <= nx; ++i)
+    for (long j = 0; j <= ny; ++j) {
+      const Eigen::Vector2d x = start + target_m * Eigen::Vector2d(i, j);
+      if (std::none_of(triangles.begin(), triangles.end(),
+                       [&](const auto& t) { return distance_to_triangle(x, t) == 0.0; }))
+        continue;
+      if (std::any_of(pieces.begin(), pieces.end(), [&](const auto& s) { return distance(x, s) < target_m / 3; }))
+        continue;
+      points.emplace_back(x.x(), x.y());
+    }
+  cdt.insert(points.begin(), points.end());
+}
+
+/// The faces (with their vertices) of mesh listed in faces, as a mesh of their own. A vertex
+/// where the faces meet only at a point gets a copy per fan (OpenMesh rejects the face).
+TriMesh submesh(const TriMesh& mesh, const std::vector<TriMesh::FaceHandle>& faces) {
+  TriMesh out;
+  std::vector<TriMesh::VertexHandle> copy(mesh.n_vertices());
+  for (TriMesh::FaceHandle f : faces) {
+    std::array<TriMesh::VertexHandle, 3> v;
+    int k = 0;
+    for (TriMesh::VertexHandle w : mesh.fv_range(f)) {
+      if (!copy[w.idx()].is_valid()) copy[w.idx()] = out.add_vertex(mesh.point(w));
+      v[k++] = copy[w.idx()];
+    }
+    if (!out.add_face(v[0], v[1], v[2]).is_valid()) {
+      k = 0;
+      for (TriMesh::VertexHandle w : mesh.fv_range(f)) v[k++] = out.add_vertex(mesh.point(w));
+      out.add_face(v[0], v[1], v[2]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
+                                      double overlay_gap_m) {
+  return segments_of(clean[s], clean, s, tolerance_m, overlay_gap_m);
+}
+
+SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean, int s, double tolerance_m,
+                                 double overlay_gap_m) {
+  SurfaceContacts contacts;
+  const TriMesh& surface = clean[s];
+  if (surface.n_faces() == 0) return contacts;
+  if (plane_of(surface, tolerance_m)) {
+    std::vector<Segment> segments = contact_segments(clean, s, tolerance_m, overlay_gap_m);
+    if (!segments.empty()) contacts.parts.push_back({surface, std::move(segments)});
+    return contacts;
+  }
+  // Faces grouped by plane: unit normal and offset, rounded to 1e-6 and to tolerance_m (a plane
+  // split across a rounding boundary only becomes two parts, each still planar).
+  std::map<std::array<long long, 4>, std::vector<TriMesh::FaceHandle>> planes;
+  for (TriMesh::FaceHandle f : surface.faces()) {
+    const auto [a, b, c] = face_points(surface, f);
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    if (!n.allFinite()) continue;
+    planes[{std::llround(n.x() * 1e6), std::llround(n.y() * 1e6), std::llround(n.z() * 1e6),
+            std::llround(n.dot(a) / tolerance_m)}]
+        .push_back(f);
+  }
+  std::vector<bool> in_part(surface.n_faces(), false);
+  for (const auto& [key, faces] : planes) {
+    if (static_cast<int>(faces.size()) > max_input_triangles) continue;
+    TriMesh part = submesh(surface, faces);
+    std::vector<Segment> segments = segments_of(part, clean, -1, tolerance_m, overlay_gap_m);
+    if (segments.empty()) continue;
+    for (TriMesh::FaceHandle f : faces) in_part[f.idx()] = true;
+    contacts.parts.push_back({std::move(part), std::move(segments)});
+  }
+  if (contacts.parts.empty()) return contacts;
+  std::vector<TriMesh::FaceHandle> rest;
+  for (TriMesh::FaceHandle f : surface.faces())
+    if (!in_part[f.idx()]) rest.push_back(f);
+  contacts.rest = submesh(surface, rest);
+  return contacts;
+}
+
 std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segment>& segments,
-                                    double target_edge_m, long max_faces) {
+                                    double target_edge_m, long max_faces, bool graded) {
   if (!(target_edge_m > 0) || clean.n_faces() == 0 || clean.n_faces() > max_input_triangles)
     return std::nullopt;
   // Planarity to 1e-9 of the surface's size: the caller found the contacts with a tolerance.
@@ -206,12 +334,18 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
     const Eigen::Vector2d x = plane->to_2d(p);
     return Kernel::Point_2(x.x(), x.y());
   };
+  std::vector<Segment> lines;  // the boundary's edges, then the contact segments
   for (TriMesh::HalfedgeHandle h : clean.halfedges())
     if (clean.is_boundary(h))
-      cdt.insert_constraint(point(vertex_point(clean, clean.from_vertex_handle(h))),
-                            point(vertex_point(clean, clean.to_vertex_handle(h))));
-  for (const Segment& s : segments) cdt.insert_constraint(point(s[0]), point(s[1]));
-  CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, target_edge_m));
+      lines.push_back({vertex_point(clean, clean.from_vertex_handle(h)),
+                       vertex_point(clean, clean.to_vertex_handle(h))});
+  lines.insert(lines.end(), segments.begin(), segments.end());
+  if (graded) {
+    for (const Segment& s : lines) cdt.insert_constraint(point(s[0]), point(s[1]));
+    CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, target_edge_m));
+  } else {
+    insert_ungraded(cdt, *plane, lines, triangles, target_edge_m);
+  }
 
   TriMesh mesh;
   std::map<Cdt::Vertex_handle, TriMesh::VertexHandle> vertex_of;
@@ -225,12 +359,17 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
     return it->second;
   };
   for (Cdt::Face_handle f : cdt.finite_face_handles()) {
-    if (!f->is_in_domain()) continue;
+    if (graded && !f->is_in_domain()) continue;
     const Kernel::Point_2 c = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
     const Eigen::Vector2d centre(c.x(), c.y());
     // Holes of the input (enclosed by its boundary, so "in domain" for CGAL) stay holes.
     if (std::none_of(triangles.begin(), triangles.end(),
                      [&](const auto& t) { return distance_to_triangle(centre, t) <= 1e-9 * size; }))
+      continue;
+    // Lines crossing next to a third line's end can leave three nearly collinear vertices: a
+    // triangle of no area (1e-12 of the surface's size squared), which covers nothing.
+    if (!(std::abs(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point())) >
+          1e-12 * size * size))
       continue;
     // CGAL's faces are counter-clockwise in (e1, e2), i.e. about the normal: clean's orientation.
     if (!mesh.add_face(vertex(f->vertex(0)), vertex(f->vertex(1)), vertex(f->vertex(2))).is_valid())

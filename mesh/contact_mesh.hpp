@@ -26,12 +26,33 @@ using Segment = std::array<Eigen::Vector3d, 2>;
 std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
                                       double overlay_gap_m = 0.0);
 
+/// A planar part of a surface with its contact segments (contact_segments against every
+/// surface, its own surface's other parts included).
+struct ContactPart {
+  TriMesh mesh;
+  std::vector<Segment> segments;
+};
+
+/// Where a surface has contact lines. A planar surface with contact segments is one part and
+/// rest is empty. A surface of several planes (a material group of walls and window reveals, a
+/// box) is split into its planes (faces whose normals agree within 3e-5 rad and whose planes
+/// are within tolerance_m); each plane with contact segments is a part, and rest holds the
+/// faces of the others. No parts: the surface has no contact lines.
+struct SurfaceContacts {
+  std::vector<ContactPart> parts;
+  TriMesh rest;
+};
+
+/// The contacts of clean surface s (see SurfaceContacts), tolerances as contact_segments.
+SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean, int s, double tolerance_m,
+                                 double overlay_gap_m = 0.0);
+
 /// Surface clean (planar) meshed by CGAL's 2D constrained Delaunay mesher with its boundary and
 /// the segments as constraints: no triangle crosses a contact line. Triangles have no angle
 /// below 20.7 degrees (CGAL's shape bound 0.125) and edges up to target_edge_m (m). nullopt when
 /// clean is not planar, target_edge_m <= 0, or the mesh would exceed max_faces faces. Face
 /// orientation is clean's.
 std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segment>& segments,
-                                    double target_edge_m, long max_faces);
+                                    double target_edge_m, long max_faces, bool graded = true);
 
 }  // namespace relrad

@@ -187,5 +187,71 @@ TEST(ContactMesh, NoElementCrossesTheFootprintAndNoVertexIsShared) {
   for (TriMesh::EdgeHandle e : mesh->edges()) EXPECT_LE(mesh->calc_edge_length(e), 0.1 * (1 + 1e-9));
 }
 
+TEST(ContactMesh, APlaneOfASurfaceOfSeveralHasItsOwnContacts) {
+  // Floor and wall as one surface (one material group of an OBJ): not planar, so
+  // contact_segments finds nothing; its floor plane still has the box's footprint, and the
+  // wall plane, where nothing stands, stays in rest.
+  std::vector<TriMesh> surfaces = room();
+  TriMesh both;
+  add_quad(both, {0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0});
+  add_quad(both, {0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0});
+  surfaces = {welded(both), surfaces[1]};
+  EXPECT_TRUE(contact_segments(surfaces, 0, 1e-6).empty());
+  const SurfaceContacts contacts = surface_contacts(surfaces, 0, 1e-6);
+  ASSERT_EQ(contacts.parts.size(), 1u);
+  EXPECT_EQ(contacts.parts[0].segments.size(), 4u);
+  EXPECT_NEAR(mesh_area(contacts.parts[0].mesh), 4.0, 1e-12) << "the floor";
+  EXPECT_NEAR(mesh_area(contacts.rest), 2.0, 1e-12) << "the wall";
+  EXPECT_TRUE(surface_contacts(surfaces, 1, 1e-6).parts.empty()) << "nothing stands on the box";
+}
+
+TEST(ContactMesh, ABoxHungJustBelowTheCeilingLeavesItsOutline) {
+  // An open-topped housing 1 mm under the ceiling (a surface-mounted luminaire) hides the
+  // ceiling above it: its top edges, projected into the ceiling, are contact lines when the
+  // gap is within the overlay gap, and not otherwise.
+  TriMesh ceiling, housing;
+  add_quad(ceiling, {0, 1, 0}, {2, 1, 0}, {2, 1, 2}, {0, 1, 2});
+  const double y0 = 0.9, y1 = 1 - 1e-3, x0 = 0.8, x1 = 1.2, z0 = 0.8, z1 = 1.3;
+  add_quad(housing, {x0, y0, z0}, {x1, y0, z0}, {x1, y1, z0}, {x0, y1, z0});
+  add_quad(housing, {x1, y0, z0}, {x1, y0, z1}, {x1, y1, z1}, {x1, y1, z0});
+  add_quad(housing, {x1, y0, z1}, {x0, y0, z1}, {x0, y1, z1}, {x1, y1, z1});
+  add_quad(housing, {x0, y0, z1}, {x0, y0, z0}, {x0, y1, z0}, {x0, y1, z1});
+  add_quad(housing, {x0, y0, z0}, {x0, y0, z1}, {x1, y0, z1}, {x1, y0, z0});
+  const std::vector<TriMesh> surfaces = {welded(ceiling), welded(housing)};
+  const std::vector<Segment> outline = contact_segments(surfaces, 0, 1e-5, 2e-3);
+  ASSERT_EQ(outline.size(), 4u);
+  for (const Segment& s : outline) {
+    EXPECT_NEAR(s[0].y(), 1.0, 1e-12) << "projected into the ceiling's plane";
+    EXPECT_NEAR(s[1].y(), 1.0, 1e-12);
+  }
+  EXPECT_TRUE(contact_segments(surfaces, 0, 1e-5, 5e-4).empty()) << "1 mm is beyond a 0.5 mm gap";
+}
+
+TEST(ContactMesh, UngradedMeshFollowsTheLinesWithElementsOfTheTargetSize) {
+  // Without CGAL's angle refinement: the same footprint, edges no longer than the target, and
+  // about 2 area / target^2 triangles rather than the graded mesh's count near small features.
+  const std::vector<TriMesh> surfaces = room();
+  const std::vector<Segment> lines = contact_segments(surfaces, 0, 1e-6);
+  const auto mesh = contact_mesh(surfaces[0], lines, 0.1, 1000000, false);
+  ASSERT_TRUE(mesh);
+  EXPECT_NEAR(mesh_area(*mesh), 4.0, 1e-12);
+  double under_area = 0.0;
+  for (TriMesh::FaceHandle f : mesh->faces()) {
+    const auto p = face_points(*mesh, f);
+    const V c = (p[0] + p[1] + p[2]) / 3;
+    if (c.x() > 0.6 && c.x() < 1.0 && c.z() > 0.7 && c.z() < 1.1)
+      under_area += 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+    EXPECT_GT(normal_of(*mesh, f).y(), 1.0 - 1e-12) << "orientation kept";
+  }
+  EXPECT_NEAR(under_area, 0.16, 1e-12) << "the footprint is a union of whole elements";
+  // A grid of 0.1 m squares has edges up to their diagonal, 0.1 sqrt 2 m.
+  for (TriMesh::EdgeHandle e : mesh->edges())
+    EXPECT_LE(mesh->calc_edge_length(e), 0.1 * std::sqrt(2.0) * (1 + 1e-9));
+  // 4 m^2 at 0.1 m: 400 squares, 800 triangles; the lines and the grid points kept target/3
+  // from them add or remove some: within 25%.
+  EXPECT_GT(mesh->n_faces(), 600u);
+  EXPECT_LT(mesh->n_faces(), 1000u);
+}
+
 }  // namespace
 }  // namespace relrad
