@@ -355,7 +355,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   links.offsets.assign(nodes + 1, 0);
   if (nodes == 0) return links;
   const LinkOracle oracle(tree, options);
-  std::vector<Pair> pairs = refine_pairs(tree, oracle, {{0, 0}});
+  std::vector<Pair> pairs = refine_pairs(tree, oracle, {{0, 0}}, options.check_links);
   if (progress) progress(0.1);
 
   const Sampler sampler(mesh, tree, options);
@@ -402,7 +402,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
       frontier.insert(frontier.end(), c, c + m);
     }
     links.visibility_splits += static_cast<long long>(again.size());
-    pairs = frontier.empty() ? std::vector<Pair>{} : refine_pairs(tree, oracle, std::move(frontier));
+    pairs = frontier.empty() ? std::vector<Pair>{} : refine_pairs(tree, oracle, std::move(frontier), options.check_links);
   }
 
   // Keys are unique, so the sorted order (and the cache) is independent of the thread count.

@@ -74,6 +74,9 @@ struct LinkOptions {
   /// light), up to visibility_rounds times. 0: off.
   double visibility_epsilon = 0.0;
   int visibility_rounds = 3;
+  /// Called from the calling thread as the pair refinement grows (refine_pairs' check), with
+  /// the pairs held so far: the io layer's memory guard, which throws to stop.
+  std::function<void(long long pairs)> check_links;
 };
 
 /// All links, grouped by receiver node: links of node r are [offsets[r], offsets[r+1]).

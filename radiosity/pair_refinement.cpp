@@ -30,7 +30,8 @@ int children(const ClusterTree& tree, Pair p, PairAction action, Pair* out) {
 }
 
 std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle,
-                               std::vector<Pair> frontier) {
+                               std::vector<Pair> frontier,
+                               const std::function<void(long long pairs)>& check) {
   std::vector<Pair> next, linked;
   std::vector<PairAction> action;
   std::vector<long long> at;  // per frontier pair: first output slot in next
@@ -58,6 +59,7 @@ std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle
                           children(tree, frontier[k], action[k], &next[at[k]]);
                       });
     frontier.swap(next);
+    if (check) check(static_cast<long long>(linked.size() + frontier.size()));
   }
   return linked;
 }

@@ -264,6 +264,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   lo.variation_weighted = options.variation_weighted;
   lo.seed = options.seed;
   lo.visibility_epsilon = options.visibility_epsilon;
+  lo.check_links = options.check_links;
   // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
   // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
   const int passes = round == 0 ? options.refine_passes : 1;

@@ -136,6 +136,14 @@ int run_solve(const SolveArgs& args) {
                      std::to_string(elements) + " elements)",
                  items);
   };
+  // The up-front estimate assumes links per element (solve_memory); furniture-heavy scenes make
+  // several times more. The refinement reports the pairs it holds as it grows, and the guard
+  // stops it, before the links are allocated, once they would not fit beside what the process
+  // already holds (its resident memory is subtracted from what is available).
+  options.check_links = [&args](long long links) {
+    check_memory("solving " + args.scene.string() + " (" + std::to_string(links) + " links so far)",
+                 {link_memory(static_cast<double>(links))});
+  };
   options.progress = [&progress](const char* phase, double fraction) {
     progress.update(phase, fraction);
   };

@@ -137,6 +137,11 @@ std::vector<MemoryItem> solve_memory(double patches, double vertices, double bin
   };
 }
 
+MemoryItem link_memory(double links) {
+  return {"form-factor links (40 bytes each)", links * 40.0,
+          "meshing.patch_count or --refine-rounds, or raise --link-threshold,"};
+}
+
 std::vector<MemoryItem> meshing_memory(double patches) {
   return {{"meshing (CGAL remeshing, patch mesh, ray-tracing BVH: about " +
                format_bytes(bytes_per_meshed_patch) + " per patch)",

@@ -44,6 +44,10 @@ void check_memory(const std::string& task, const std::vector<MemoryItem>& items)
 std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins,
                                      double refine_epsilon);
 
+/// Links being refined: links x 40 bytes (as solve_memory counts them), the setting to change
+/// named.
+MemoryItem link_memory(double links);
+
 /// Bytes per patch that meshing needs at its peak (CGAL's remeshing, the patch mesh and its
 /// Embree BVH), measured by tests/bench/bench_memory with `relrad check`.
 inline constexpr double bytes_per_meshed_patch = 2000.0;

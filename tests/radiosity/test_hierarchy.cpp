@@ -154,5 +154,34 @@ TEST(Hierarchy, ReusedPairsGiveIdenticalLinks) {
   EXPECT_NE(build_links(mesh, *t.tree, engine, other, {}).factor, fresh.factor);
 }
 
+// The memory guard's hook: the refinement reports the pairs it holds as it grows, the last
+// report bounds the links made, and a guard that throws stops the build there.
+TEST(Hierarchy, LinkCheckSeesTheGrowingPairCountAndCanStopIt) {
+  const Scene scene = room();
+  const PatchMesh& mesh = scene.mesh;
+  const Tree t(mesh);
+  const RayEngine engine(mesh);
+  LinkOptions options;
+  options.epsilon = 0.005;
+  options.b_reference = 10.0;
+  options.b_ambient = 7.0;
+  std::vector<long long> seen;
+  options.check_links = [&seen](long long pairs) { seen.push_back(pairs); };
+  const LinkSet links = build_links(mesh, *t.tree, engine, options, {});
+  ASSERT_GE(seen.size(), 3u);
+  // The last report, with nothing left to refine, is the linked pairs: each makes at most two
+  // links (one per direction; a fully hidden one none).
+  EXPECT_GT(links.size(), 0);
+  EXPECT_LE(links.size(), 2 * seen.back());
+  EXPECT_GE(links.size(), seen.back()) << "most pairs see each other";
+  EXPECT_GT(seen.back(), seen.front());
+  struct Stop {};
+  const long long limit = seen.back() / 2;
+  options.check_links = [limit](long long pairs) {
+    if (pairs > limit) throw Stop{};
+  };
+  EXPECT_THROW(build_links(mesh, *t.tree, engine, options, {}), Stop);
+}
+
 }  // namespace
 }  // namespace relrad
