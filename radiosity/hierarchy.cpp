@@ -347,6 +347,23 @@ double PairCache::find(int a, int b) const {
   return it != entries.end() && it->first == k ? it->second : -1.0;
 }
 
+std::vector<long long> links_per_patch(const ClusterTree& tree, const LinkSet& links) {
+  const int nodes = tree.node_count();
+  // Pre-order: a parent comes before its children, so one sweep sums down every path.
+  std::vector<long long> path(nodes, 0);
+  std::vector<long long> out(tree.order().size(), 0);
+  for (int n = 0; n < nodes && n + 1 < static_cast<int>(links.offsets.size()); ++n) {
+    path[n] += links.offsets[n + 1] - links.offsets[n];
+    const ClusterNode& node = tree.node(n);
+    if (node.leaf()) {
+      out[node.patch] = path[n];
+      continue;
+    }
+    for (int c : node.child) path[c] = path[n];
+  }
+  return out;
+}
+
 LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEngine& engine,
                     const LinkOptions& options, const std::function<void(double)>& progress) {
   const auto t0 = Clock::now();

@@ -102,6 +102,9 @@ struct LinkSet {
   long long size() const { return static_cast<long long>(source.size()); }
 };
 
+/// Per patch, the links it gathers over: those received at its leaf and at every ancestor.
+std::vector<long long> links_per_patch(const ClusterTree& tree, const LinkSet& links);
+
 /// Refine links over all node pairs starting at the root's self-link; cast every link's shadow
 /// rays in large batches. Random numbers come from (seed, node pair, sample), every parallel
 /// step writes fixed slots, so the result is identical for any number of TBB threads.

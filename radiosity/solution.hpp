@@ -1,6 +1,8 @@
 // The scene-frame lighting solution: everything a view of any observer needs, and nothing else.
 #pragma once
 
+#include <array>
+
 #include <string>
 #include <vector>
 
@@ -23,6 +25,9 @@ struct SolverReport {
   /// "converged" or "iteration cap".
   std::string stop_reason;
   long long links = 0;             // links or matrix entries
+  /// Links an element gathers over (those received at it and at every cluster holding it), of
+  /// the last link build: median, 90th and 99th percentile and largest over the elements.
+  std::array<long long, 4> links_per_element{};
   long long rays = 0;              // visibility rays cast
   double form_factor_seconds = 0.0;
   /// Of form_factor_seconds: the shadow-ray casting alone (rays / this = visibility rays/s).

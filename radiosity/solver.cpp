@@ -292,6 +292,14 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
                                 [&](double f) { progress(form_factors.c_str(), f); });
     earlier = std::move(links.pairs);
     report.links = links.size();
+    if (last) {
+      std::vector<long long> per = links_per_patch(tree, links);
+      std::sort(per.begin(), per.end());
+      if (!per.empty())
+        for (int q = 0; q < 4; ++q)
+          report.links_per_element[q] =
+              per[std::min(per.size() - 1, static_cast<std::size_t>(std::array{0.5, 0.9, 0.99, 1.0}[q] * per.size()))];
+    }
     report.rays += links.rays;
     report.visibility_seconds += links.visibility_seconds;
     report.form_factor_seconds += seconds_since(t_ff);

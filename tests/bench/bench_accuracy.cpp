@@ -62,14 +62,15 @@ int run_one(const std::string& reference_path, const std::string& scene_path,
   const std::vector<SurfaceBias> element = surface_bias(reference, values.element);
   const std::vector<SurfaceBias> shown = surface_bias(reference, values.view);
   const SurfaceBias& worst = worst_surface(element);
-  std::printf("ROW\t%d\t%lld\t%.4f\t%.4f\t%.4f\t%.4f\t%s\t%.4f\t%.2f\t%.2f\t%.2f\t%d\t%d\t%d\n",
+  const auto& per = solution.report.links_per_element;
+  std::printf("ROW\t%d\t%lld\t%.4f\t%.4f\t%.4f\t%.4f\t%s\t%.4f\t%.2f\t%.2f\t%.2f\t%d\t%d\t%d\t%lld/%lld/%lld/%lld\n",
               solution.scene.mesh.face_count(), solution.report.links,
               relative_l2_error(reference, values.element),
               relative_l2_error(reference, values.view),
               relative_l2_error(reference, values.element, d),
               relative_l2_error(reference, values.view, d), worst.surface.c_str(), worst.ratio(),
               cpu2 - cpu1, cpu1 - cpu0, wall2 - wall0, values.longer_ray, values.nearest_face,
-              values.other_surface);
+              values.other_surface, per[0], per[1], per[2], per[3]);
   for (std::size_t i = 0; i < element.size(); ++i)
     std::printf("SURF\t%s\t%d\t%.6g\t%.4f\t%.4f\n", element[i].surface.c_str(), element[i].points,
                 element[i].reference_w_m2, element[i].ratio(), shown[i].ratio());
@@ -142,11 +143,13 @@ void print_header(const ReferenceFile& r, const std::string& scene) {
       "  peak_MB    the setting's process peak resident memory (ru_maxrss), MB\n"
       "  found      points located by the longer ray / nearest face (of which the rays hit\n"
       "             another surface); 0/0/0 = every point by the 2e-5 m ray\n"
+      "  links/el   links an element gathers over (at it and its clusters): median / 90th /\n"
+      "             99th percentile / largest\n"
       "  setting    the setting (key=value; bench_accuracy --help lists the keys)\n",
       noise, smooth_interior_edge_m);
-  std::printf("%7s %9s %7s %7s %7s %7s %-26s %9s %8s %7s %8s %-8s %s\n", "faces", "links",
+  std::printf("%7s %9s %7s %7s %7s %7s %-26s %9s %8s %7s %8s %-8s %-22s %s\n", "faces", "links",
               "e_elem", "e_view", "i_elem", "i_view", "worst", "solve_cpu", "mesh_cpu", "wall",
-              "peak_MB", "found", "setting");
+              "peak_MB", "found", "links/el", "setting");
 }
 
 // Run every setting in its own process; print its row, then the per-surface ratios.
@@ -168,7 +171,7 @@ int run_all(const std::string& reference_path, const std::string& scene_path,
       if (line.rfind("SURF\t", 0) == 0) surf.push_back(line);
     }
     surfaces.push_back(surf);
-    if (!WIFEXITED(child.status) || WEXITSTATUS(child.status) != 0 || row.size() != 15) {
+    if (!WIFEXITED(child.status) || WEXITSTATUS(child.status) != 0 || row.size() != 16) {
       std::printf("setting \"%s\" failed (%s %d; its error is above)\n", s.c_str(),
                   WIFEXITED(child.status) ? "exit code" : "signal",
                   WIFEXITED(child.status) ? WEXITSTATUS(child.status) : WTERMSIG(child.status));
@@ -177,10 +180,11 @@ int run_all(const std::string& reference_path, const std::string& scene_path,
     }
     const std::string worst = row[7] + " " + row[8];
     const std::string found = row[12] + "/" + row[13] + "/" + row[14];
-    std::printf("%7s %9s %7s %7s %7s %7s %-26s %9s %8s %7s %8.1f %-8s %s\n", row[1].c_str(),
+    std::printf("%7s %9s %7s %7s %7s %7s %-26s %9s %8s %7s %8.1f %-8s %-22s %s\n", row[1].c_str(),
                 row[2].c_str(), row[3].c_str(), row[4].c_str(), row[5].c_str(), row[6].c_str(),
                 worst.c_str(), row[9].c_str(), row[10].c_str(), row[11].c_str(), child.peak_mb,
-                found.c_str(), s.empty() ? "(scene's meshing, default solver)" : s.c_str());
+                found.c_str(), row[15].c_str(),
+                s.empty() ? "(scene's meshing, default solver)" : s.c_str());
     std::fflush(stdout);
   }
   std::printf("\nper surface, solver / reference area-weighted mean of sum_b dl_b B_b, "
