@@ -194,8 +194,10 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
 /// splitting every constraint that a nearby point encroaches: around the 1 mm gaps and 2 cm
 /// legs of a furnished room that grading made 5-10x the triangles. Here triangles next to a
 /// contact may be thin, and their number is about twice area / target^2 plus the lines' pieces.
-void insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segment>& lines,
-                     const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, double target_m) {
+/// false (nothing inserted) when the pieces or the grid cells visited would exceed 4 max_points.
+bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segment>& lines,
+                     const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, double target_m,
+                     long max_points) {
   const auto distance = [](const Eigen::Vector2d& x, const std::array<Eigen::Vector2d, 2>& s) {
     const Eigen::Vector2d d = s[1] - s[0];
     const double t = d.squaredNorm() > 0 ? std::clamp((x - s[0]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
@@ -208,13 +210,15 @@ void insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
     box.extend(whole.back()[0]);
     box.extend(whole.back()[1]);
   }
-  if (box.isEmpty()) return;
+  if (box.isEmpty()) return false;
   // A cut point within 1% of target_m of another line would make an edge as short as that
   // distance where the lines' crossing lands next to it: it is left out.
   std::vector<std::array<Eigen::Vector2d, 2>> pieces;
   for (std::size_t i = 0; i < whole.size(); ++i) {
     const auto [a, b] = whole[i];
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / target_m)));
+    const double count = std::ceil((b - a).norm() / target_m);
+    if (!(count <= 4.0 * max_points)) return false;
+    const int n = std::max(1, static_cast<int>(count));
     Eigen::Vector2d from = a;
     for (int k = 1; k <= n; ++k) {
       const Eigen::Vector2d to = k == n ? b : Eigen::Vector2d(a + (b - a) * (double(k) / n));
@@ -223,26 +227,48 @@ void insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
           }))
         continue;
       pieces.push_back({from, to});
-      cdt.insert_constraint(Kernel::Point_2(from.x(), from.y()), Kernel::Point_2(to.x(), to.y()));
       from = to;
     }
+    if (static_cast<double>(pieces.size()) > 4.0 * max_points) return false;
   }
   const Eigen::Vector2d extent = box.sizes();
+  if (!(extent.maxCoeff() / target_m <= 4.0 * max_points)) return false;
   const long nx = static_cast<long>(extent.x() / target_m), ny = static_cast<long>(extent.y() / target_m);
   // Centred in the box, so a square gets a symmetric grid.
   const Eigen::Vector2d start = box.min() + 0.5 * (extent - target_m * Eigen::Vector2d(nx, ny));
+  // Only the grid cells over each triangle's bounds are visited: a plane holding two small
+  // faces far apart would otherwise walk its whole bounding box. The caller bounds the faces
+  // by area; the cells visited are bounded by the triangles' boxes, at most 4x the faces.
+  std::vector<std::pair<long, long>> cells;
+  for (const auto& t : triangles) {
+    Eigen::AlignedBox2d b;
+    for (const Eigen::Vector2d& p : t) b.extend(p);
+    const long i0 = std::max(0L, static_cast<long>(std::floor((b.min().x() - start.x()) / target_m)));
+    const long j0 = std::max(0L, static_cast<long>(std::floor((b.min().y() - start.y()) / target_m)));
+    const long i1 = std::min(nx, static_cast<long>(std::ceil((b.max().x() - start.x()) / target_m)));
+    const long j1 = std::min(ny, static_cast<long>(std::ceil((b.max().y() - start.y()) / target_m)));
+    if (i1 >= i0 && j1 >= j0 && static_cast<double>(i1 - i0 + 1) * (j1 - j0 + 1) > 4.0 * max_points)
+      return false;  // a sliver across the plane
+    for (long i = i0; i <= i1; ++i)
+      for (long j = j0; j <= j1; ++j) cells.emplace_back(i, j);
+    if (static_cast<double>(cells.size()) > 4.0 * max_points) return false;
+  }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   std::vector<Kernel::Point_2> points;
-  for (long i = 0; i <= nx; ++i)
-    for (long j = 0; j <= ny; ++j) {
-      const Eigen::Vector2d x = start + target_m * Eigen::Vector2d(i, j);
-      if (std::none_of(triangles.begin(), triangles.end(),
-                       [&](const auto& t) { return distance_to_triangle(x, t) == 0.0; }))
-        continue;
-      if (std::any_of(pieces.begin(), pieces.end(), [&](const auto& s) { return distance(x, s) < target_m / 3; }))
-        continue;
-      points.emplace_back(x.x(), x.y());
-    }
+  for (const auto& [i, j] : cells) {
+    const Eigen::Vector2d x = start + target_m * Eigen::Vector2d(i, j);
+    if (std::none_of(triangles.begin(), triangles.end(),
+                     [&](const auto& t) { return distance_to_triangle(x, t) == 0.0; }))
+      continue;
+    if (std::any_of(pieces.begin(), pieces.end(), [&](const auto& s) { return distance(x, s) < target_m / 3; }))
+      continue;
+    points.emplace_back(x.x(), x.y());
+  }
+  for (const auto& [p, q] : pieces)
+    cdt.insert_constraint(Kernel::Point_2(p.x(), p.y()), Kernel::Point_2(q.x(), q.y()));
   cdt.insert(points.begin(), points.end());
+  return true;
 }
 
 /// The faces (with their vertices) of mesh listed in faces, as a mesh of their own. A vertex
@@ -344,7 +370,7 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
     for (const Segment& s : lines) cdt.insert_constraint(point(s[0]), point(s[1]));
     CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, target_edge_m));
   } else {
-    insert_ungraded(cdt, *plane, lines, triangles, target_edge_m);
+    if (!insert_ungraded(cdt, *plane, lines, triangles, target_edge_m, max_faces)) return std::nullopt;
   }
 
   TriMesh mesh;

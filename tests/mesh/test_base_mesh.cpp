@@ -253,5 +253,22 @@ TEST(ContactMesh, UngradedMeshFollowsTheLinesWithElementsOfTheTargetSize) {
   EXPECT_LT(mesh->n_faces(), 1000u);
 }
 
+TEST(ContactMesh, UngradedGridVisitsOnlyTheTrianglesNotTheirBoundingBox) {
+  // Two 2 m floors 10 km apart in one plane (one material group): the grid over their bounding
+  // box would have 1e10 points at 0.1 m. Only the cells over the triangles are visited, so this
+  // is quick.
+  std::vector<TriMesh> surfaces = room();
+  TriMesh two;
+  add_quad(two, {0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0});
+  add_quad(two, {1e4, 0, 1e4}, {1e4, 0, 1e4 + 2}, {1e4 + 2, 0, 1e4 + 2}, {1e4 + 2, 0, 1e4});
+  surfaces[0] = welded(two);
+  const auto mesh = contact_mesh(surfaces[0], contact_segments(surfaces, 0, 1e-6), 0.1, 100000000, false);
+  ASSERT_TRUE(mesh);
+  EXPECT_NEAR(mesh_area(*mesh), 8.0, 1e-6);
+  EXPECT_LT(mesh->n_faces(), 2000u);
+  // With a face budget below a quarter of the grid's width in cells (1e5), it gives up.
+  EXPECT_FALSE(contact_mesh(surfaces[0], contact_segments(surfaces, 0, 1e-6), 0.1, 10000, false));
+}
+
 }  // namespace
 }  // namespace relrad
