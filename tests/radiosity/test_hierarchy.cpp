@@ -120,26 +120,37 @@ TEST(LinkOracle, FormFactorBoundHoldsForSeparatedNodes) {
   EXPECT_GT(checked, 200);
 }
 
+/// The room with its cluster tree and ray engine, for building its links.
+struct RoomLinks {
+  Scene scene = room();
+  const PatchMesh& mesh = scene.mesh;
+  Tree t{mesh};
+  RayEngine engine{mesh};
+};
+
+/// The room's link options at threshold epsilon: radiosity scale 10 W m^-2, ambient 7.
+LinkOptions room_links(double epsilon) {
+  LinkOptions options;
+  options.epsilon = epsilon;
+  options.b_reference = 10.0;
+  options.b_ambient = 7.0;
+  return options;
+}
+
 // Pairs of a coarse build reused by a finer one: the links must be bitwise those of a fresh
 // build, with fewer rays cast.
 TEST(Hierarchy, ReusedPairsGiveIdenticalLinks) {
-  const Scene scene = room();
-  const PatchMesh& mesh = scene.mesh;
-  const Tree t(mesh);
-  const RayEngine engine(mesh);
-  LinkOptions coarse;
-  coarse.epsilon = 0.08;
-  coarse.b_reference = 10.0;
-  coarse.b_ambient = 7.0;
+  const RoomLinks r;
+  LinkOptions coarse = room_links(0.08);
   coarse.keep_pairs = true;
-  const LinkSet first = build_links(mesh, *t.tree, engine, coarse, {});
+  const LinkSet first = build_links(r.mesh, *r.t.tree, r.engine, coarse, {});
   ASSERT_FALSE(first.pairs.entries.empty());
   LinkOptions fine = coarse;
   fine.epsilon = 0.005;
   fine.keep_pairs = false;
-  const LinkSet fresh = build_links(mesh, *t.tree, engine, fine, {});
+  const LinkSet fresh = build_links(r.mesh, *r.t.tree, r.engine, fine, {});
   fine.reuse = &first.pairs;
-  const LinkSet reused = build_links(mesh, *t.tree, engine, fine, {});
+  const LinkSet reused = build_links(r.mesh, *r.t.tree, r.engine, fine, {});
   EXPECT_GT(reused.reused_pairs, 0);
   EXPECT_LT(reused.rays, fresh.rays);
   EXPECT_EQ(reused.offsets, fresh.offsets);
@@ -151,23 +162,17 @@ TEST(Hierarchy, ReusedPairsGiveIdenticalLinks) {
   LinkOptions other = fine;
   other.reuse = nullptr;
   other.seed = 7;
-  EXPECT_NE(build_links(mesh, *t.tree, engine, other, {}).factor, fresh.factor);
+  EXPECT_NE(build_links(r.mesh, *r.t.tree, r.engine, other, {}).factor, fresh.factor);
 }
 
 // The memory guard's hook: the refinement reports the pairs it holds as it grows, the last
 // report bounds the links made, and a guard that throws stops the build there.
 TEST(Hierarchy, LinkCheckSeesTheGrowingPairCountAndCanStopIt) {
-  const Scene scene = room();
-  const PatchMesh& mesh = scene.mesh;
-  const Tree t(mesh);
-  const RayEngine engine(mesh);
-  LinkOptions options;
-  options.epsilon = 0.005;
-  options.b_reference = 10.0;
-  options.b_ambient = 7.0;
+  const RoomLinks r;
+  LinkOptions options = room_links(0.005);
   std::vector<long long> seen;
   options.check_links = [&seen](long long pairs) { seen.push_back(pairs); };
-  const LinkSet links = build_links(mesh, *t.tree, engine, options, {});
+  const LinkSet links = build_links(r.mesh, *r.t.tree, r.engine, options, {});
   ASSERT_GE(seen.size(), 3u);
   // The last report, with nothing left to refine, is the linked pairs: each makes at most two
   // links (one per direction; a fully hidden one none).
@@ -180,7 +185,7 @@ TEST(Hierarchy, LinkCheckSeesTheGrowingPairCountAndCanStopIt) {
   options.check_links = [limit](long long pairs) {
     if (pairs > limit) throw Stop{};
   };
-  EXPECT_THROW(build_links(mesh, *t.tree, engine, options, {}), Stop);
+  EXPECT_THROW(build_links(r.mesh, *r.t.tree, r.engine, options, {}), Stop);
 }
 
 }  // namespace
