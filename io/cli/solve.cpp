@@ -51,8 +51,10 @@ void print_report(const Solution& solution, const std::filesystem::path& output)
   std::cout
             << "  stop: " << r.stop_reason << " after " << r.iterations << " iterations, residual "
             << r.residual << " (tolerance " << r.tolerance << ")\n"
-            << "  links " << r.links << ", rays " << r.rays << ", threads " << r.threads
-            << ", seed " << r.seed << '\n'
+            << "  links " << r.links << " (per element, at it and its clusters: median "
+            << r.links_per_element[0] << ", 99th percentile " << r.links_per_element[2]
+            << ", largest " << r.links_per_element[3] << "), rays " << r.rays << ", threads "
+            << r.threads << ", seed " << r.seed << '\n'
             << "  time: form factors " << r.form_factor_seconds << " s, solve " << r.solve_seconds
             << " s, total " << r.total_seconds << " s; peak memory " << r.peak_memory_mb << " MB\n"
             << "  power: emitted " << r.emitted_w << " W, absorbed " << r.absorbed_w
