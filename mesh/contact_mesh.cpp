@@ -159,6 +159,8 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
                        [&](const auto& t) { return distance_to_triangle(p, t) <= tolerance_m; });
   };
   const double cos_leave = std::cos(8.0 * std::numbers::pi / 180.0);
+  // Up to the overlay gap: a box hung 1 mm under a ceiling hides the ceiling above it.
+  const double near_m = std::max(tolerance_m, overlay_gap_m);
   std::vector<Segment> segments;
   for (std::size_t t = 0; t < clean.size(); ++t) {
     if (static_cast<int>(t) == skip) continue;
@@ -166,8 +168,6 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
     for (TriMesh::EdgeHandle e : other.edges()) {
       const TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
       const Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
-      // Up to the overlay gap: a box hung 1 mm under a ceiling hides the ceiling above it.
-      const double near_m = std::max(tolerance_m, overlay_gap_m);
       if (!(std::abs(plane->height(p)) <= near_m && std::abs(plane->height(q)) <= near_m)) continue;
       if ((p - q).norm() <= tolerance_m) continue;
       bool leaves = false;

@@ -72,6 +72,16 @@ struct EdgeSplit {
     while (level < c && made[level + 1] == (1LL << level)) ++level;
     return level;
   }
+  /// The split capped at level c: its points of depth c or less.
+  EdgeSplit capped(int c) const {
+    EdgeSplit out;
+    for (size_t i = 0; i < steps.size(); ++i)
+      if (depth[i] <= c) {
+        out.steps.push_back(steps[i]);
+        out.depth.push_back(depth[i]);
+      }
+    return out;
+  }
 };
 
 /// Halve the piece p-q (steps s0..s1 of its edge, made at `depth`) while it bends by more than
@@ -129,9 +139,9 @@ Levels subdivision_levels(const PatchMesh& mesh, const ObserverFrame& frame,
   });
   // Lower the cap until the mesh fits max_triangles.
   int cap = unit;
+  std::vector<int> complete(split.size());  // per edge, at the cap the loop ends with
   for (;; --cap) {
     std::vector<long long> points(split.size());
-    std::vector<int> complete(split.size());
     for (size_t e = 0; e < split.size(); ++e) {
       points[e] = split[e].points(cap);
       complete[e] = split[e].complete_level(cap);
@@ -144,23 +154,12 @@ Levels subdivision_levels(const PatchMesh& mesh, const ObserverFrame& frame,
     if (triangles <= options.max_triangles || cap == 0) break;
   }
   Levels levels;
-  std::vector<int> complete(split.size());
-  for (size_t e = 0; e < split.size(); ++e) {
-    complete[e] = split[e].complete_level(cap);
-    EdgeSplit capped;
-    for (size_t i = 0; i < split[e].steps.size(); ++i)
-      if (split[e].depth[i] <= cap) {
-        capped.steps.push_back(split[e].steps[i]);
-        capped.depth.push_back(split[e].depth[i]);
-      }
-    split[e] = std::move(capped);
-  }
   levels.face.resize(mesh.face_count());
   for (int f = 0; f < mesh.face_count(); ++f) {
     const auto& fe = face_edges[f];
     levels.face[f] = std::min({complete[fe[0]], complete[fe[1]], complete[fe[2]]});
   }
-  for (const auto& [key, e] : index) levels.edge.emplace(key, std::move(split[e]));
+  for (const auto& [key, e] : index) levels.edge.emplace(key, split[e].capped(cap));
   return levels;
 }
 
