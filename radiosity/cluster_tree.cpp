@@ -11,7 +11,7 @@
 namespace relrad {
 
 ClusterTree::ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2,
-                         std::span<const double> max_reflectance) {
+                         std::span<const double> max_reflectance, bool normal_classes) {
   const int n = mesh.face_count();
   m_order.resize(n);
   std::iota(m_order.begin(), m_order.end(), 0);
@@ -20,6 +20,43 @@ ClusterTree::ClusterTree(const PatchMesh& mesh, std::span<const double> emission
   if (n > 0) build(mesh, emission_w_m2, max_reflectance, 0, n);
   m_area_prefix.resize(n + 1, 0.0);
   for (int k = 0; k < n; ++k) m_area_prefix[k + 1] = m_area_prefix[k] + mesh.area(m_order[k]);
+  build_normal_classes(normal_classes);
+}
+
+// Children after parents: a reverse sweep merges each node's children's lists. A normal joins
+// an existing class within 1e-5 rad of its first member (the flat test's angle).
+void ClusterTree::build_normal_classes(bool enabled) {
+  const int nodes = node_count();
+  const double same = std::cos(1e-5);
+  std::vector<std::vector<Eigen::Vector3d>> lists(nodes);
+  for (int n = nodes - 1; n >= 0; --n) {
+    ClusterNode& node = m_nodes[n];
+    if (node.flat) {
+      lists[n] = {node.axis};
+      continue;
+    }
+    std::vector<Eigen::Vector3d>& list = lists[n];
+    for (int c : node.child) {
+      if (!m_nodes[c].classed) {
+        list.clear();
+        break;
+      }
+      for (const Eigen::Vector3d& v : lists[c]) {
+        const bool known = std::any_of(list.begin(), list.end(),
+                                       [&](const Eigen::Vector3d& w) { return w.dot(v) >= same; });
+        if (!known) list.push_back(v);
+      }
+      if (static_cast<int>(list.size()) > max_normal_classes) break;
+    }
+    node.classed = enabled && !list.empty() && static_cast<int>(list.size()) <= max_normal_classes;
+    if (!node.classed) list.clear();
+  }
+  m_class_offsets.assign(nodes + 1, 0);
+  for (int n = 0; n < nodes; ++n)
+    m_class_offsets[n + 1] = m_class_offsets[n] + static_cast<int>(lists[n].size());
+  m_class_normals.reserve(m_class_offsets[nodes]);
+  for (const auto& list : lists)
+    m_class_normals.insert(m_class_normals.end(), list.begin(), list.end());
 }
 
 int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission,

@@ -32,6 +32,11 @@ struct ClusterNode {
   double cos_cone = 1.0, sin_cone = 0.0;
   /// Every patch has the same normal (cone below 1e-5 rad): one plane, one orientation.
   bool flat = true;
+  /// Its patches have at most ClusterTree::max_normal_classes distinct normals (listed by
+  /// ClusterTree::normal_classes): a box, a desk or a room of axis-aligned furniture. Such a
+  /// node can take a link whatever the facing of its patches: the transport then weights each
+  /// normal class by its own cosine toward the link.
+  bool classed = true;
   /// Largest emitted exitance of a patch inside, summed over bins, W m^-2.
   double max_emission = 0.0;
   /// Largest reflectance of a patch inside (largest over bins), dimensionless.
@@ -40,6 +45,8 @@ struct ClusterNode {
   int child[2] = {-1, -1};
   int patch = -1;
   bool leaf() const { return child[0] < 0; }
+  /// Carried per normal class by the transport (ClassTransport): classed and not flat.
+  bool per_class() const { return classed && !flat; }
 };
 
 /// Binary BVH by median splits along the longest axis of the centroids' bounds, except that a
@@ -49,8 +56,10 @@ struct ClusterNode {
 class ClusterTree {
  public:
   /// Per patch: emitted exitance summed over bins (W m^-2) and largest reflectance over bins.
+  /// normal_classes false: no node is classed (every non-flat node links only when it faces
+  /// the other end entirely).
   ClusterTree(const PatchMesh& mesh, std::span<const double> emission_w_m2,
-              std::span<const double> max_reflectance);
+              std::span<const double> max_reflectance, bool normal_classes = true);
 
   const std::vector<ClusterNode>& nodes() const { return m_nodes; }
   const ClusterNode& node(int n) const { return m_nodes[n]; }
@@ -58,6 +67,14 @@ class ClusterTree {
   /// Patch indices in tree order: every node's patches are contiguous.
   const std::vector<int>& order() const { return m_order; }
   int leaf_of(int patch) const { return m_leaf[patch]; }
+  /// Most distinct normals a classed node lists.
+  static constexpr int max_normal_classes = 16;
+  /// The distinct unit normals of node n's patches (angles under 1e-5 rad count as one), in a
+  /// deterministic order; empty when the node is not classed. One entry for a flat node.
+  std::span<const Eigen::Vector3d> normal_classes(int n) const {
+    return {m_class_normals.data() + m_class_offsets[n],
+            m_class_normals.data() + m_class_offsets[n + 1]};
+  }
   /// The patch of node n holding area fraction u in [0, 1) of the node, in tree order: area-
   /// weighted sampling, stratified when u is.
   int sample_patch(int n, double u) const;
@@ -70,6 +87,9 @@ class ClusterTree {
   std::vector<int> m_order;
   std::vector<int> m_leaf;
   std::vector<double> m_area_prefix;  // m^2, prefix sums of areas in tree order
+  std::vector<int> m_class_offsets;   // nodes + 1 entries into m_class_normals
+  std::vector<Eigen::Vector3d> m_class_normals;
+  void build_normal_classes(bool enabled);
 };
 
 }  // namespace relrad

@@ -14,6 +14,7 @@
 
 #include "mesh/patch_mesh.hpp"
 #include "mesh/ray_engine.hpp"
+#include "radiosity/class_shares.hpp"
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/link_oracle.hpp"
@@ -170,7 +171,13 @@ class Sampler {
 struct HalfLink {
   int receiver, source;
   float factor;
+  // The pair's class shares in Scratch::pool (a's classes, then b's), or -1; receiver_is_a:
+  // this half-link is a <- b.
+  long long shares = -1;
+  bool receiver_is_a = true;
 };
+
+constexpr int kShareSlots = max_class_share_floats;
 
 /// One batch of shadow rays: k slots per candidate, compacted into the dense buffer that is
 /// cast. Reused by every block: fresh 40 MB buffers per block cost more in construction and
@@ -184,6 +191,10 @@ struct RayBatch {
 struct Scratch {
   RayBatch first, penumbra_batch;
   std::vector<Weights> t;
+  // Per candidate kShareSlots floats: the parts of its unblocked transport leaving or reaching
+  // each class of its per-class ends (a's classes, then b's), each end's summing to 1.
+  std::vector<float> shares;
+  std::vector<float> pool;  // every linked pair's shares, appended block after block
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
   std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
@@ -191,6 +202,20 @@ struct Scratch {
   std::vector<Weights> extra_t;
   std::vector<int> extra_blocked;
   std::vector<std::size_t> at;
+  std::vector<long long> pool_at;  // per candidate: its shares' place in pool, or -1
+};
+
+/// A candidate's class shares (class_shares.hpp) from its cast rays, weighted (g.ab + g.ba) / 2:
+/// the two directions share one split.
+struct ClassShareSource {
+  const PatchMesh& mesh;
+  const ClusterTree& tree;
+  void shares(const Candidate& c, const RayBatch& batch, float* out) const {
+    split_by_class(mesh, tree, c.a, c.b, std::span(&batch.rays[c.first], c.count),
+                   std::span(&batch.hit[c.first], c.count),
+                   [&](int r) { return 0.5 * (batch.g[c.first + r].ab + batch.g[c.first + r].ba); },
+                   out);
+  }
 };
 
 /// Samples k rays for every candidate that has no cached value (Sampler pass), casts them in
@@ -198,7 +223,9 @@ struct Scratch {
 /// and the number blocked. Every parallel step writes fixed positions: deterministic.
 void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vector<Candidate>& cands,
                      int k, int pass, RayBatch& batch, std::vector<Weights>& t,
-                     std::vector<int>& blocked, LinkSet& links) {
+                     std::vector<int>& blocked, LinkSet& links,
+                     const ClassShareSource* classes = nullptr,
+                     std::vector<float>* shares = nullptr) {
   const std::size_t n = cands.size(), slots = n * static_cast<std::size_t>(k);
   if (batch.slots.size() < slots) {
     batch.slots.resize(slots);
@@ -245,6 +272,7 @@ void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vecto
         }
       t[c] = sum;
       blocked[c] = hits;
+      if (shares) classes->shares(cands[c], batch, &(*shares)[c * kShareSlots]);
     }
   });
 }
@@ -281,9 +309,11 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                   LinkSet& links, Scratch& scratch,
                   bool keep, std::vector<std::pair<std::uint64_t, double>>& cache,
                   const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again,
-                  int penumbra_rays) {
+                  int penumbra_rays, const ClassShareSource& classes) {
   const std::size_t n = block.size();
-  cast_candidates(sampler, engine, block, k_total, 0, scratch.first, scratch.t, scratch.blocked, links);
+  if (scratch.shares.size() < n * kShareSlots) scratch.shares.resize(n * kShareSlots);
+  cast_candidates(sampler, engine, block, k_total, 0, scratch.first, scratch.t, scratch.blocked,
+                  links, &classes, &scratch.shares);
   if (scratch.resplit.size() < n) scratch.resplit.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
@@ -307,12 +337,27 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   const std::size_t base = out.size(), cache_base = cache.size();
   std::size_t count = 0;
   scratch.at.resize(n);
+  scratch.pool_at.resize(n);
+  long long pooled = static_cast<long long>(scratch.pool.size());
   for (std::size_t c = 0; c < n; ++c) {
     scratch.at[c] = count;
     if (scratch.resplit[c]) again.push_back({block[c].a, block[c].b});
-    count += !scratch.resplit[c] && (scratch.t[c].ab > 0.0 || scratch.t[c].ba > 0.0) ? 2 : 0;
+    const bool linked = !scratch.resplit[c] && (scratch.t[c].ab > 0.0 || scratch.t[c].ba > 0.0);
+    count += linked ? 2 : 0;
+    const int floats = linked ? class_share_count(tree, block[c].a, block[c].b) : 0;
+    scratch.pool_at[c] = floats > 0 ? pooled : -1;
+    pooled += floats;
     links.reused_pairs += block[c].cached >= 0.0 ? 1 : 0;
   }
+  scratch.pool.resize(pooled);
+  using Range = tbb::blocked_range<std::size_t>;
+  tbb::parallel_for(Range(0, n, 1024), [&](const Range& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      if (scratch.pool_at[c] < 0) continue;
+      const int floats = class_share_count(tree, block[c].a, block[c].b);
+      std::copy_n(&scratch.shares[c * kShareSlots], floats, &scratch.pool[scratch.pool_at[c]]);
+    }
+  });
   out.resize(base + count);
   if (keep) cache.resize(cache_base + n);
   links.leaf_links += tbb::parallel_reduce(  // an integer sum: any order gives the same
@@ -328,9 +373,11 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           if (scratch.resplit[c] || (t.ab <= 0.0 && t.ba <= 0.0)) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
-          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab)};
+          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab),
+                                       scratch.pool_at[c], true};
           out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,
-                                           static_cast<float>(a.area * t.ba)};
+                                           static_cast<float>(a.area * t.ba), scratch.pool_at[c],
+                                           false};
           leaves += a.leaf() && b.leaf() ? 2 : 0;
         }
         return leaves;
@@ -376,6 +423,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   if (progress) progress(0.1);
 
   const Sampler sampler(mesh, tree, options);
+  const ClassShareSource classes{mesh, tree};
   const int k_total = std::max(1, options.shadow_rays);
   // Blocks bound the ray buffers (about 5 MB each: written and read again while still in
   // cache) and pace the progress report.
@@ -399,16 +447,18 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                             const Pair p = pairs[k];
                             // A cached value is unweighted: with radiosity weights only leaf
                             // pairs (weight 1 at both ends) may take it.
+                            // Per-class ends take their class shares from the pair's rays.
                             const bool reusable =
-                                options.reuse && (options.patch_radiosity.empty() ||
-                                                  (tree.node(p.a).leaf() && tree.node(p.b).leaf()));
+                                options.reuse && class_share_count(tree, p.a, p.b) == 0 &&
+                                (options.patch_radiosity.empty() ||
+                                 (tree.node(p.a).leaf() && tree.node(p.b).leaf()));
                             block[k - start] = {p.a, p.b, 0, 0,
                                                 reusable ? options.reuse->find(p.a, p.b) : -1.0};
                           }
                         });
       finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
                    options.keep_pairs, links.pairs.entries, oracle, limit, again,
-                   options.penumbra_rays);
+                   options.penumbra_rays, classes);
       if (progress && round == 0) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
     }
     // Pairs split for their visibility go back through the oracle as their children.
@@ -452,6 +502,8 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   links.source.resize(half.size());
   links.factor.resize(half.size());
   links.direction.resize(half.size());
+  std::vector<long long> pair_shares(half.size());
+  std::vector<unsigned char> receiver_is_a(half.size());
   tbb::parallel_for(0, chunks, [&](int c) {
     const auto [lo, hi] = chunk_range(c);
     long long* cursor = &slot[static_cast<std::size_t>(c) * nodes];
@@ -459,8 +511,11 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
       const long long at = cursor[half[k].receiver]++;
       links.source[at] = half[k].source;
       links.factor[at] = half[k].factor;
+      pair_shares[at] = half[k].shares;
+      receiver_is_a[at] = half[k].receiver_is_a;
     }
   });
+  gather_class_shares(tree, pair_shares, receiver_is_a, scratch.pool, links);
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
     for (int n = r.begin(); n != r.end(); ++n)
       for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)

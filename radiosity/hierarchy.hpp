@@ -88,6 +88,13 @@ struct LinkSet {
   std::vector<int> source;
   std::vector<float> factor;
   std::vector<Eigen::Vector3f> direction;
+  /// Per-class ends (class_end in link_oracle.hpp): per link, in each receiver's link order,
+  /// the source's class shares when it is a class end, then the receiver's: the parts of
+  /// the link's transport that leave or reach each of the node's normal classes (summing to 1
+  /// per end), from the link's own unblocked shadow rays. Receiver n's links' shares start at
+  /// class_offsets[n].
+  std::vector<long long> class_offsets;
+  std::vector<float> class_shares;
   long long rays = 0;
   long long leaf_links = 0;
   /// Node pairs linked by this build that took their value from LinkOptions::reuse.

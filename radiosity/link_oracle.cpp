@@ -98,8 +98,10 @@ PairAction LinkOracle::classify(int ia, int ib) const {
   const ClusterNode& b = m_tree.node(ib);
   const Facing fa = facing(a, b), fb = facing(b, a);
   if (fa == Facing::back || fb == Facing::back) return PairAction::drop;
-  // A non-flat node radiates and receives through its vector area: every patch must face.
-  const bool must_a = !a.flat && fa == Facing::mixed, must_b = !b.flat && fb == Facing::mixed;
+  // A non-flat node of many normals radiates and receives through its vector area: every
+  // patch must face. A classed one weights each of its normals by its own cosine.
+  const bool must_a = !a.flat && !a.classed && fa == Facing::mixed,
+             must_b = !b.flat && !b.classed && fb == Facing::mixed;
   if (must_a && must_b) return a.radius >= b.radius ? PairAction::split_a : PairAction::split_b;
   if (must_a) return PairAction::split_a;
   if (must_b) return PairAction::split_b;

@@ -3,12 +3,12 @@
 
 #include <cstdint>
 
+#include "radiosity/cluster_tree.hpp"
+
 #include <Eigen/Core>
 
 namespace relrad {
 
-class ClusterTree;
-struct ClusterNode;
 struct LinkOptions;
 
 /// How the patches of node x face node y: all in front (every patch normal has a positive
@@ -18,6 +18,13 @@ enum class Facing : std::uint8_t { front, back, mixed };
 /// Facing of x toward y: for a flat x from the planes' support over both boxes, otherwise from
 /// x's normal cone and the cone of directions between the two bounding spheres.
 Facing facing(const ClusterNode& x, const ClusterNode& y);
+
+/// Whether a link between nodes x and y carries x's end per normal class (ClassTransport,
+/// LinkSet::class_shares): x is per-class and some of its patches do not face y. A node that
+/// faces y entirely takes the link through its vector area, which is exact in the cosines.
+inline bool class_end(const ClusterNode& x, const ClusterNode& y) {
+  return x.per_class() && facing(x, y) != Facing::front;
+}
 
 /// Outcome for a node pair: drop (no transport), link, or split node a, node b, or the node
 /// itself (a self-pair).

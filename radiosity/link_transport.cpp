@@ -7,6 +7,7 @@
 
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/hierarchy.hpp"
+#include "radiosity/link_oracle.hpp"
 
 namespace relrad {
 
@@ -52,10 +53,37 @@ LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
       m_open_vector[n] = m_open_vector[node.child[0]] + m_open_vector[node.child[1]];
     }
   }
+  m_classes.emplace(tree, bins, m_open);
+  set_class_factors();
   if (m_gradient_push) {
     m_node_bsum.assign(nodes, 0.0);
     m_own_gradient.assign(nodes, Eigen::Vector3d::Zero());
   }
+}
+
+// Per link with a per-class end, in each receiver's link order (LinkSet::class_shares): the
+// source's class factors, then the receiver's (ClassTransport).
+void LinkTransport::set_class_factors() {
+  const int nodes = m_tree.node_count();
+  const ClassTransport& classes = *m_classes;
+  m_factors.assign(m_links.class_shares.size(), 0.0f);
+  if (m_factors.empty()) return;
+  tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
+    for (int n = r.begin(); n != r.end(); ++n) {
+      long long at = m_links.class_offsets[n];
+      for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
+        const int s = m_links.source[l];
+        if (class_end(m_tree.node(s), m_tree.node(n))) {
+          classes.source_factors(s, &m_links.class_shares[at], &m_factors[at]);
+          at += classes.classes(s);
+        }
+        if (class_end(m_tree.node(n), m_tree.node(s))) {
+          classes.receiver_factors(n, &m_links.class_shares[at], &m_factors[at]);
+          at += classes.classes(n);
+        }
+      }
+    }
+  });
 }
 
 // Gradient (1/m) in the receiver's plane of ln K, K(x) = cos(x) cos(y) / r^2 from x to the
@@ -109,7 +137,7 @@ std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b,
   std::vector<Eigen::Vector3d> total(nodes, Eigen::Vector3d::Zero());
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
     for (int n = r.begin(); n != r.end(); ++n) {
-      if (m_vec[n] < 0) total[n] = links_gradient(n, bsum);  // a non-flat one has no one plane
+      if (m_tree.node(n).flat) total[n] = links_gradient(n, bsum);  // others have no one plane
     }
   });
   std::vector<double> out(patches, 0.0);
@@ -119,7 +147,7 @@ std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b,
       if (node.patch >= 0 && node.patch < patches) out[node.patch] = total[n].norm();
       continue;
     }
-    if (m_vec[n] >= 0) continue;
+    if (!node.flat) continue;
     for (int c : node.child) {
       const Eigen::Vector3d& axis = m_tree.node(c).axis;
       total[c] += total[n] - axis * axis.dot(total[n]);
@@ -157,23 +185,60 @@ void LinkTransport::pull(const RowMatrix& b) {
                                                       : m_tree.node(c0).area / node.area);
     m_node_b.row(n) = w0 * m_node_b.row(c0) + (1.0f - w0) * m_node_b.row(c1);
     if (m_gradient_push) m_node_bsum[n] = w0 * m_node_bsum[c0] + (1.0 - w0) * m_node_bsum[c1];
-    if (m_vec[n] < 0) continue;
+    if (m_classes->holds(n)) m_classes->pull(n, m_node_b.data());
+    if (m_vec[n] >= 0) pull_vector(n);
+  }
+}
+
+// W = sum_k A_k open_k B_k n_k of vector node n from its children's (all pulled).
+void LinkTransport::pull_vector(int n) {
+  float* const w[3] = {vec(m_w, n, 0), vec(m_w, n, 1), vec(m_w, n, 2)};
+  for (float* row : w) std::fill(row, row + m_bins, 0.0f);
+  for (int child : m_tree.node(n).child) {
+    const ClusterNode& cn = m_tree.node(child);
     for (int c = 0; c < 3; ++c) {
-      float* w = vec(m_w, n, c);
-      std::fill(w, w + m_bins, 0.0f);
-      for (int child : {c0, c1}) {
-        const ClusterNode& cn = m_tree.node(child);
-        if (m_vec[child] >= 0) {
-          const float* wc = vec(m_w, child, c);
-          for (int k = 0; k < m_bins; ++k) w[k] += wc[k];
-        } else {
-          const float s = static_cast<float>(cn.area * cn.axis[c] *
-                                             (m_open.empty() ? 1.0 : m_open[child]));
-          const float* bc = &m_node_b(child, 0);
-          for (int k = 0; k < m_bins; ++k) w[k] += s * bc[k];
-        }
+      if (m_vec[child] >= 0) {
+        const float* wc = vec(m_w, child, c);
+        for (int k = 0; k < m_bins; ++k) w[c][k] += wc[k];
+      } else {
+        const float s =
+            static_cast<float>(cn.area * cn.axis[c] * (m_open.empty() ? 1.0 : m_open[child]));
+        const float* bc = &m_node_b(child, 0);
+        for (int k = 0; k < m_bins; ++k) w[c][k] += s * bc[k];
       }
     }
+  }
+}
+
+void LinkTransport::radiate(int s, const float* factor, const Eigen::Vector3d& u, float f,
+                            float* value) const {
+  if (factor) {
+    m_classes->radiate(s, factor, f, value);
+  } else if (m_vec[s] >= 0) {
+    // Radiosity of the source weighted by its patches' projected areas toward u.
+    const double proj = projected(s, u);
+    const float sx = static_cast<float>(f * u.x() / proj),
+                sy = static_cast<float>(f * u.y() / proj),
+                sz = static_cast<float>(f * u.z() / proj);
+    const float *wx = &m_w[(3 * m_vec[s]) * m_bins], *wy = wx + m_bins, *wz = wy + m_bins;
+    for (int k = 0; k < m_bins; ++k) value[k] = sx * wx[k] + sy * wy[k] + sz * wz[k];
+  } else {
+    const float* bs = &m_node_b(s, 0);
+    for (int k = 0; k < m_bins; ++k) value[k] = f * bs[k];
+  }
+}
+
+void LinkTransport::receive(int n, const float* factor, const Eigen::Vector3d& u,
+                            const float* value, float* const in[3]) {
+  if (factor) {
+    m_classes->receive(n, factor, value);
+    return;
+  }
+  // Patch k of the receiver gets n_k . I: power A_n * value, shared by projected area.
+  const double scale = m_tree.node(n).area / projected(n, -u);
+  for (int c = 0; c < 3; ++c) {
+    const float s = static_cast<float>(-u[c] * scale);
+    for (int k = 0; k < m_bins; ++k) in[c][k] += s * value[k];
   }
 }
 
@@ -191,40 +256,36 @@ void LinkTransport::gather() {
           in[c] = vec(m_i, n, c);
           std::fill(in[c], in[c] + m_bins, 0.0f);
         }
+      if (m_classes->holds(n)) m_classes->clear(n);
+      long long at = m_links.class_offsets.empty() ? 0 : m_links.class_offsets[n];
       // The linear push needs, per flat inner receiver, the gradient of its links' bin-summed
       // irradiance: O(1) per link from the sources' bin sums.
-      if (m_gradient_push && m_vec[n] < 0 && !recv.leaf()) {
+      if (m_gradient_push && recv.flat && !recv.leaf()) {
         m_own_gradient[n] = links_gradient(n, m_node_bsum);
       }
       for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
         const int s = m_links.source[l];
         const float f = m_links.factor[l];
-        if (m_vec[s] < 0 && m_vec[n] < 0) {  // flat to flat, most links: one fused pass
+        const bool flat_s = m_tree.node(s).flat;
+        if (flat_s && recv.flat) {  // flat to flat, most links: one fused pass
           axpy(hn, f, &m_node_b(s, 0), m_bins);
           continue;
         }
-        const Eigen::Vector3d u = m_links.direction[l].cast<double>();
-        if (m_vec[s] < 0) {
-          const float* bs = &m_node_b(s, 0);
-          for (int k = 0; k < m_bins; ++k) value[k] = f * bs[k];
-        } else {
-          // Radiosity of the source weighted by its patches' projected areas toward u.
-          const double proj = projected(s, u);
-          const float sx = static_cast<float>(f * u.x() / proj),
-                      sy = static_cast<float>(f * u.y() / proj),
-                      sz = static_cast<float>(f * u.z() / proj);
-          const float *wx = vec(m_w, s, 0), *wy = vec(m_w, s, 1), *wz = vec(m_w, s, 2);
-          for (int k = 0; k < m_bins; ++k) value[k] = sx * wx[k] + sy * wy[k] + sz * wz[k];
+        const float *source_factor = nullptr, *receiver_factor = nullptr;
+        if (class_end(m_tree.node(s), recv)) {
+          source_factor = &m_factors[at];
+          at += m_classes->classes(s);
         }
-        if (m_vec[n] < 0) {
+        if (class_end(recv, m_tree.node(s))) {
+          receiver_factor = &m_factors[at];
+          at += m_classes->classes(n);
+        }
+        const Eigen::Vector3d u = m_links.direction[l].cast<double>();
+        radiate(s, source_factor, u, f, value.data());
+        if (recv.flat) {
           for (int k = 0; k < m_bins; ++k) hn[k] += value[k];
         } else {
-          // Patch k of the receiver gets n_k . I: power A_n * value, shared by projected area.
-          const double scale = recv.area / projected(n, -u);
-          for (int c = 0; c < 3; ++c) {
-            const float s = static_cast<float>(-u[c] * scale);
-            for (int k = 0; k < m_bins; ++k) in[c][k] += s * value[k];
-          }
+          receive(n, receiver_factor, u, value.data(), in);
         }
       }
     }
@@ -248,7 +309,7 @@ void LinkTransport::push(RowMatrix& h) {
     // node's.
     Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
     double total = 0.0;
-    if (m_gradient_push && m_vec[n] < 0) {
+    if (m_gradient_push && node.flat) {
       for (int k = 0; k < m_bins; ++k) total += static_cast<double>(m_width[k]) * hp[k];
       gradient = m_own_gradient[n] + inherited[n];
     }
@@ -270,22 +331,27 @@ void LinkTransport::push(RowMatrix& h) {
     }
     for (int side = 0; side < 2; ++side) {
       const int child = node.child[side];
-      const ClusterNode& cn = m_tree.node(child);
       float* hc = &m_node_h(child, 0);
       const float scale = static_cast<float>(factor[side]);
       for (int k = 0; k < m_bins; ++k) hc[k] += scale * hp[k];
-      if (m_vec[n] < 0) continue;
-      for (int c = 0; c < 3; ++c) {
-        const float* ip = vec(m_i, n, c);
-        if (m_vec[child] >= 0) {
-          float* ic = vec(m_i, child, c);
-          for (int k = 0; k < m_bins; ++k) ic[k] += ip[k];
-        } else {
-          const float s =
-              static_cast<float>(cn.axis[c] * (m_open.empty() ? 1.0 : m_open[child]));
-          for (int k = 0; k < m_bins; ++k) hc[k] += s * ip[k];
-        }
-      }
+      if (m_classes->holds(n)) m_classes->push(child, hc);
+      if (m_vec[n] >= 0) push_vector(n, child, hc);
+    }
+  }
+}
+
+// A vector node's irradiance vector to child c: n_c . I for a flat child (times its open
+// fraction), the vector itself for a non-flat one.
+void LinkTransport::push_vector(int n, int child, float* hc) {
+  const float* const ip[3] = {vec(m_i, n, 0), vec(m_i, n, 1), vec(m_i, n, 2)};
+  const ClusterNode& cn = m_tree.node(child);
+  for (int c = 0; c < 3; ++c) {
+    if (m_vec[child] >= 0) {
+      float* ic = vec(m_i, child, c);
+      for (int k = 0; k < m_bins; ++k) ic[k] += ip[c][k];
+    } else {
+      const float s = static_cast<float>(cn.axis[c] * (m_open.empty() ? 1.0 : m_open[child]));
+      for (int k = 0; k < m_bins; ++k) hc[k] += s * ip[c][k];
     }
   }
 }

@@ -2,10 +2,13 @@
 // irradiance over the links, push it down to the patches.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "radiosity/class_transport.hpp"
 
 namespace relrad {
 
@@ -16,11 +19,14 @@ struct LinkSet;
 /// area-averaged radiosity and uniform irradiance. Non-flat nodes carry vectors: the source
 /// side W = sum_k B_k A_k n_k radiates W . u / (V . u) toward direction u (V the vector area),
 /// the receiver side an irradiance vector I so that patch k receives n_k . I: the push follows
-/// each link's direction and conserves the power the link delivers. With gradient_push, a flat
-/// node's irradiance reaches its children not uniformly but along the gradient of its links'
-/// point-to-point kernels (cos cos / r^2 from the node's centroid to each source's), so a
-/// cluster link lights the near side of a large receiver more than the far side; centroids are
-/// area-weighted, so the power pushed down is unchanged.
+/// each link's direction and conserves the power the link delivers, exactly when all the
+/// node's patches face the other end. A per-class node (a few normals: a box, a desk) takes
+/// a link with an end not all of whose patches face it per normal class instead
+/// (ClassTransport, class_end); other non-flat nodes link only when they face entirely.
+/// With gradient_push, a flat node's irradiance reaches its children not uniformly but along
+/// the gradient of its links' point-to-point kernels (cos cos / r^2 from the node's centroid
+/// to each source's), so a cluster link lights the near side of a large receiver more than
+/// the far side; centroids are area-weighted, so the power pushed down is unchanged.
 class LinkTransport {
  public:
   using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -47,7 +53,17 @@ class LinkTransport {
 
  private:
   void pull(const RowMatrix& b);
+  void pull_vector(int n);
   void gather();
+  void set_class_factors();
+  // value = the radiosity source s shows a receiver in direction u (s to it), times f; factor:
+  // the link's class factors of a classed s (else null).
+  void radiate(int s, const float* factor, const Eigen::Vector3d& u, float f, float* value) const;
+  // Receiver n (not flat) takes `value` from direction u into its classes (factor: the link's
+  // class factors of a classed n) or its vector.
+  void receive(int n, const float* factor, const Eigen::Vector3d& u, const float* value,
+               float* const in[3]);
+  void push_vector(int n, int child, float* hc);
   void push(RowMatrix& h);
   Eigen::Vector3d kernel_gradient(int receiver, int source) const;
   Eigen::Vector3d links_gradient(int n, const std::vector<double>& bsum) const;
@@ -58,7 +74,9 @@ class LinkTransport {
   const ClusterTree& m_tree;
   const LinkSet& m_links;
   int m_bins;
-  std::vector<int> m_vec;        // per node: index into the vector blocks, -1 when flat
+  std::vector<int> m_vec;  // per node: index into the vector blocks, -1 when flat or classed
+  std::optional<ClassTransport> m_classes;
+  std::vector<float> m_factors;  // class factors of the links with a per-class end
   RowMatrix m_node_b, m_node_h;  // nodes x bins: area-averaged radiosity, uniform irradiance
   std::vector<float> m_w, m_i;   // 3 x bins per non-flat node: W (W nm^-1), I (W m^-2 nm^-1)
   // Linear push (flat nodes): per node the bin-summed radiosity (pull, W m^-2) and the

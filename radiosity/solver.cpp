@@ -253,7 +253,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
                                        ? open_fractions(mesh, engine, options.open_push_rays,
                                                         options.seed)
                                        : std::vector<double>{};
-  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max);
+  const ClusterTree tree(mesh, binned.emission_w_m2, rho_max, options.class_links);
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
   lo.b_reference = reference_radiosity(scene, binned);

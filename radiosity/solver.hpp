@@ -43,6 +43,13 @@ struct SolverOptions {
   /// the closed box of Energy.ClosedBoxConservesAtEveryRefinementThreshold missed its balance
   /// by 0.6% (covered parts kept light that their cluster then radiated as if open).
   bool gradient_push = true;
+  /// Clusters of at most 16 distinct normals (boxes, desks, a room of axis-aligned furniture)
+  /// take links whatever way their patches face, sharing each link among their normal
+  /// classes by the link's own rays (ClassTransport). Off: such a cluster is split down to
+  /// parts that all face the other end, as every non-flat cluster is. On the classroom
+  /// (epsilon 0.02) it cut the links from 15.7 M to 2.5 M and the solve from 97 s to 10 s of
+  /// CPU at the same error.
+  bool class_links = true;
   /// Visibility refinement threshold (LinkOptions::visibility_epsilon; 0 = off), relative to
   /// the mean radiosity like refine_epsilon.
   double visibility_epsilon = 0.0;

@@ -106,6 +106,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::radiosity_weighted),
       solver_key("gradient_push", "0/1: push cluster irradiance along its kernel gradient",
                  &SolverOptions::gradient_push),
+      solver_key("class_links", "0/1: clusters of a few normals link per normal class",
+                 &SolverOptions::class_links),
       solver_key("visibility_epsilon", "split partly visible cluster links above this (0 off)",
                  &SolverOptions::visibility_epsilon),
       solver_key("open_push_rays", "rays per element for the open-fraction push (0 off)",
