@@ -49,9 +49,23 @@ class ClassTransport {
   /// j gets factor_j value.
   void receive(int n, const float* factor, const float* value);
 
-  /// Pushes node n's class irradiance to its child c: into c's classes, or, for a flat c, into
-  /// hc (c's uniform irradiance) weighted by c's open fraction.
-  void push(int c, float* hc);
+  /// Class j (0 <= j < classes(n)) of node n: its unit normal and area-weighted centroid (m).
+  const Eigen::Vector3d& normal(int n, int j) const { return m_normal[m_base[n] + j]; }
+  const Eigen::Vector3d& centroid(int n, int j) const { return m_centroid[m_base[n] + j]; }
+  /// Adds to class j of node n the in-plane gradient (W m^-3) of the bin-summed irradiance one
+  /// of its links brings (gradient push); cleared by clear().
+  void add_gradient(int n, int j, const Eigen::Vector3d& gradient) {
+    m_own[m_base[n] + j] += gradient;
+  }
+
+  /// Pushes node n's class irradiance to its two children: into their classes, or, for a flat
+  /// child, into hc[side] (its uniform irradiance) weighted by its open fraction. With
+  /// width_nm (the bins' widths; empty: uniformly) a class's irradiance reaches its parts
+  /// along its gradient (its links' and what its parent's class passed down), as a flat node's
+  /// does: 1 + G . (centroid_part - centroid_class) / T, T its bin sum, clamped at 0 and
+  /// rescaled so that the class keeps its power; inherited[side] then gets a flat child's G.
+  void push(int n, std::span<const float> width_nm, float* const hc[2],
+            Eigen::Vector3d* const inherited[2]);
 
  private:
   int best_class(int n, const Eigen::Vector3d& normal) const;
@@ -67,6 +81,8 @@ class ClassTransport {
   std::vector<Eigen::Vector3d> m_normal;   // per class, unit
   std::vector<double> m_area;              // per class: open-weighted area, m^2
   std::vector<double> m_area_all;          // per class: area, m^2
+  std::vector<Eigen::Vector3d> m_centroid; // per class: area-weighted centroid, m
+  std::vector<Eigen::Vector3d> m_own, m_inherited;  // per class: gradients, W m^-3
   std::vector<double> m_open;              // per node: mean open fraction (1 without)
   std::vector<float> m_w, m_i;             // per class x bins: W (W nm^-1), I (W m^-2 nm^-1)
 };

@@ -92,17 +92,38 @@ void LinkTransport::set_class_factors() {
 // area, about isotropically). At most 1 / radius, so the linear push stays within [0, 2] x.
 Eigen::Vector3d LinkTransport::kernel_gradient(int receiver, int source) const {
   const ClusterNode& a = m_tree.node(receiver);
-  const ClusterNode& b = m_tree.node(source);
-  const Eigen::Vector3d w = b.centroid - a.centroid;
+  return kernel_gradient_at(a.centroid, a.axis, a.radius, m_tree.node(source));
+}
+
+// The same for a plane through `centroid` with unit normal `axis` (a flat node, or one normal
+// class of a per-class node), limited to 1 / radius.
+Eigen::Vector3d LinkTransport::kernel_gradient_at(const Eigen::Vector3d& centroid,
+                                                  const Eigen::Vector3d& axis, double radius,
+                                                  const ClusterNode& b) {
+  const Eigen::Vector3d w = b.centroid - centroid;
   const double r2 = w.squaredNorm();
-  if (!(r2 > 0.0) || a.axis.dot(w) <= 0.0) return Eigen::Vector3d::Zero();
+  if (!(r2 > 0.0) || axis.dot(w) <= 0.0) return Eigen::Vector3d::Zero();
   Eigen::Vector3d g = 4.0 * w / r2;  // the r^-4 of cos cos / r^2 with unnormalised cosines
   const double cb = -b.axis.dot(w);
   if (b.flat && cb > 0.0) g += b.axis / cb;
-  g -= a.axis * a.axis.dot(g);  // the cos(x) term is normal to the plane: it drops out here
-  const double limit = 1.0 / std::max(a.radius, 1e-300);
+  g -= axis * axis.dot(g);  // the cos(x) term is normal to the plane: it drops out here
+  const double limit = 1.0 / std::max(radius, 1e-300);
   const double norm = g.norm();
   return norm > limit ? Eigen::Vector3d(g * (limit / norm)) : g;
+}
+
+// Per class of per-class receiver n, the gradient of the bin-summed irradiance its link from
+// s brings: the class's part (factor_j f times the source's bin sum) times the kernel's
+// gradient in the class's plane from its centroid.
+void LinkTransport::class_gradients(int n, int s, float f, const float* factor) {
+  const ClusterNode& source = m_tree.node(s);
+  for (int j = 0; j < m_classes->classes(n); ++j) {
+    if (factor[j] == 0.0f) continue;
+    const double irradiance = static_cast<double>(factor[j]) * f * m_node_bsum[s];
+    m_classes->add_gradient(n, j, irradiance * kernel_gradient_at(m_classes->centroid(n, j),
+                                                                   m_classes->normal(n, j),
+                                                                   m_tree.node(n).radius, source));
+  }
 }
 
 // Gradient (W m^-3) in node n's plane of the bin-summed irradiance its own links bring, from
@@ -286,6 +307,7 @@ void LinkTransport::gather() {
           for (int k = 0; k < m_bins; ++k) hn[k] += value[k];
         } else {
           receive(n, receiver_factor, u, value.data(), in);
+          if (receiver_factor && m_gradient_push) class_gradients(n, s, f, receiver_factor);
         }
       }
     }
@@ -329,13 +351,18 @@ void LinkTransport::push(RowMatrix& h) {
       }
       for (double& f : factor) f = power > 0.0 ? f * node.area / power : 1.0;
     }
+    float* const hc[2] = {&m_node_h(node.child[0], 0), &m_node_h(node.child[1], 0)};
     for (int side = 0; side < 2; ++side) {
-      const int child = node.child[side];
-      float* hc = &m_node_h(child, 0);
       const float scale = static_cast<float>(factor[side]);
-      for (int k = 0; k < m_bins; ++k) hc[k] += scale * hp[k];
-      if (m_classes->holds(n)) m_classes->push(child, hc);
-      if (m_vec[n] >= 0) push_vector(n, child, hc);
+      for (int k = 0; k < m_bins; ++k) hc[side][k] += scale * hp[k];
+      if (m_vec[n] >= 0) push_vector(n, node.child[side], hc[side]);
+    }
+    if (m_classes->holds(n)) {
+      Eigen::Vector3d* const down[2] = {
+          m_gradient_push ? &inherited[node.child[0]] : nullptr,
+          m_gradient_push ? &inherited[node.child[1]] : nullptr};
+      m_classes->push(n, m_gradient_push ? std::span<const float>(m_width) : std::span<const float>{},
+                      hc, down);
     }
   }
 }

@@ -13,6 +13,7 @@
 namespace relrad {
 
 class ClusterTree;
+struct ClusterNode;
 struct LinkSet;
 
 /// Applies the link operator H = F B on all bins at once. Flat nodes (one orientation) carry
@@ -66,6 +67,10 @@ class LinkTransport {
   void push_vector(int n, int child, float* hc);
   void push(RowMatrix& h);
   Eigen::Vector3d kernel_gradient(int receiver, int source) const;
+  static Eigen::Vector3d kernel_gradient_at(const Eigen::Vector3d& centroid,
+                                            const Eigen::Vector3d& axis, double radius,
+                                            const ClusterNode& source);
+  void class_gradients(int n, int s, float f, const float* factor);
   Eigen::Vector3d links_gradient(int n, const std::vector<double>& bsum) const;
   double projected(int n, const Eigen::Vector3d& u) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).

@@ -50,9 +50,11 @@ std::vector<double> received(const BoxTree& b, const std::vector<float>& share, 
       out[node.patch] = h[n];
       continue;
     }
-    for (int c : node.child) {
-      h[c] += h[n];
-      if (classes.holds(n)) classes.push(c, &h[c]);
+    for (int c : node.child) h[c] += h[n];
+    if (classes.holds(n)) {
+      float* const hc[2] = {&h[node.child[0]], &h[node.child[1]]};
+      Eigen::Vector3d* const unused[2] = {nullptr, nullptr};
+      classes.push(n, {}, hc, unused);  // no bin widths: uniformly within each class
     }
   }
   return out;
