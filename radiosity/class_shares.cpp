@@ -26,9 +26,9 @@ int class_of(const ClusterTree& tree, int n, const Eigen::Vector3d& v) {
   return best;
 }
 
-void gather_class_shares(const ClusterTree& tree, const std::vector<long long>& pair_shares,
-                         const std::vector<unsigned char>& receiver_is_a,
-                         const std::vector<float>& pool, LinkSet& links) {
+void gather_class_shares(const ClusterTree& tree, const std::vector<long long>& half_of,
+                         const std::vector<long long>& pair_pool, const std::vector<float>& pool,
+                         LinkSet& links) {
   const int nodes = tree.node_count();
   links.class_offsets.assign(nodes + 1, 0);
   for (int n = 0; n < nodes; ++n) {
@@ -46,9 +46,10 @@ void gather_class_shares(const ClusterTree& tree, const std::vector<long long>& 
         const long long cs = end_classes(tree, s, n), cr = end_classes(tree, n, s);
         if (cs + cr == 0) continue;
         // The pair (a, b) stores a's shares, then b's; this link is a <- b or b <- a.
-        const bool first = receiver_is_a[l];
-        const float* source = &pool[pair_shares[l] + (first ? cr : 0)];
-        const float* receiver = &pool[pair_shares[l] + (first ? 0 : cs)];
+        const bool first = half_of[l] % 2 == 0;
+        const long long at_pool = pair_pool[half_of[l] / 2];
+        const float* source = &pool[at_pool + (first ? cr : 0)];
+        const float* receiver = &pool[at_pool + (first ? 0 : cs)];
         std::copy_n(source, cs, &links.class_shares[at]);
         std::copy_n(receiver, cr, &links.class_shares[at + cs]);
         at += cs + cr;

@@ -52,10 +52,10 @@ void split_by_class(const PatchMesh& mesh, const ClusterTree& tree, int a, int b
 }
 
 /// Fills links.class_offsets and links.class_shares, in the links' order, from the pairs'
-/// shares in pool: per link the index of its pair's shares (-1 for none) and whether its
-/// receiver is the pair's first node.
-void gather_class_shares(const ClusterTree& tree, const std::vector<long long>& pair_shares,
-                         const std::vector<unsigned char>& receiver_is_a,
-                         const std::vector<float>& pool, LinkSet& links);
+/// shares in pool. half_of: per link its half-link, 2p (a <- b) or 2p + 1 (b <- a) of pair
+/// p (a, b); pair_pool: per pair the place of its shares in pool (-1 for none).
+void gather_class_shares(const ClusterTree& tree, const std::vector<long long>& half_of,
+                         const std::vector<long long>& pair_pool, const std::vector<float>& pool,
+                         LinkSet& links);
 
 }  // namespace relrad

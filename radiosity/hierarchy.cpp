@@ -171,10 +171,6 @@ class Sampler {
 struct HalfLink {
   int receiver, source;
   float factor;
-  // The pair's class shares in Scratch::pool (a's classes, then b's), or -1; receiver_is_a:
-  // this half-link is a <- b.
-  long long shares = -1;
-  bool receiver_is_a = true;
 };
 
 constexpr int kShareSlots = max_class_share_floats;
@@ -195,6 +191,8 @@ struct Scratch {
   // each class of its per-class ends (a's classes, then b's), each end's summing to 1.
   std::vector<float> shares;
   std::vector<float> pool;  // every linked pair's shares, appended block after block
+  // Per linked pair (half-links 2p: a <- b and 2p + 1: b <- a), its shares' place in pool or -1.
+  std::vector<long long> pair_pool;
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
   std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
@@ -359,6 +357,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
     }
   });
   out.resize(base + count);
+  scratch.pair_pool.resize((base + count) / 2, -1);
   if (keep) cache.resize(cache_base + n);
   links.leaf_links += tbb::parallel_reduce(  // an integer sum: any order gives the same
       tbb::blocked_range<std::size_t>(0, n, 1024), 0LL,
@@ -373,11 +372,10 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           if (scratch.resplit[c] || (t.ab <= 0.0 && t.ba <= 0.0)) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
-          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab),
-                                       scratch.pool_at[c], true};
+          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab)};
           out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,
-                                           static_cast<float>(a.area * t.ba), scratch.pool_at[c],
-                                           false};
+                                           static_cast<float>(a.area * t.ba)};
+          scratch.pair_pool[(base + scratch.at[c]) / 2] = scratch.pool_at[c];
           leaves += a.leaf() && b.leaf() ? 2 : 0;
         }
         return leaves;
@@ -502,8 +500,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   links.source.resize(half.size());
   links.factor.resize(half.size());
   links.direction.resize(half.size());
-  std::vector<long long> pair_shares(half.size());
-  std::vector<unsigned char> receiver_is_a(half.size());
+  std::vector<long long> half_of(half.size());  // per link: its half-link
   tbb::parallel_for(0, chunks, [&](int c) {
     const auto [lo, hi] = chunk_range(c);
     long long* cursor = &slot[static_cast<std::size_t>(c) * nodes];
@@ -511,11 +508,10 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
       const long long at = cursor[half[k].receiver]++;
       links.source[at] = half[k].source;
       links.factor[at] = half[k].factor;
-      pair_shares[at] = half[k].shares;
-      receiver_is_a[at] = half[k].receiver_is_a;
+      half_of[at] = static_cast<long long>(k);
     }
   });
-  gather_class_shares(tree, pair_shares, receiver_is_a, scratch.pool, links);
+  gather_class_shares(tree, half_of, scratch.pair_pool, scratch.pool, links);
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
     for (int n = r.begin(); n != r.end(); ++n)
       for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
