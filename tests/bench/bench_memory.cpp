@@ -3,7 +3,8 @@
 // and fly. Each run is a child process; its peak is getrusage(RUSAGE_CHILDREN)'s ru_maxrss via
 // wait4. The estimate is what the guard adds to the process's baseline, the baseline being the
 // peak of a solve of a 12-patch scene. Prints estimate, peak, ratio and the links per element.
-// The 10k x 4096 solve needs about 2.3 GB and a few minutes.
+// The 10k x 4096 solve needs about 2.3 GB and a few minutes; then the classroom example at two
+// link thresholds (the room of issue 12's memory target).
 // Run by hand: bench_memory [path/to/relrad] (default: the build's relrad next to this program).
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -102,6 +103,19 @@ int main(int argc, char** argv) {
                   links / elements);
     print(what, total_mb(items), baseline, r.peak_mb);
     if (patches == 1000 && bins == 64) solution = out;
+  }
+  // The room: the classroom example (patch_count 20000, 32 bins) at two link thresholds.
+  const std::string room = std::string(RELRAD_SOURCE_DIR) + "/examples/classroom/classroom.json";
+  for (const double threshold : {0.005, 0.02}) {
+    std::string arguments = "solve -q " + room;
+    arguments += " --link-threshold " + std::to_string(threshold);
+    arguments += " -o " + (dir / "room.vtp").string();
+    const Run r = run(relrad, arguments, dir / "log");
+    auto items = relrad::meshing_memory(20000);
+    for (auto& item : relrad::solve_memory(20000, 0.6 * 20000, 32, threshold)) items.push_back(item);
+    char what[96];
+    std::snprintf(what, sizeof what, "solve classroom, link threshold %g", threshold);
+    print(what, total_mb(items), baseline, r.peak_mb);
   }
   std::string wavelengths = "400";
   for (int nm = 405; nm <= 715; nm += 5) wavelengths += "," + std::to_string(nm);
