@@ -18,14 +18,6 @@ int class_share_count(const ClusterTree& tree, int a, int b) {
   return end_classes(tree, a, b) + end_classes(tree, b, a);
 }
 
-int class_of(const ClusterTree& tree, int n, const Eigen::Vector3d& v) {
-  const auto classes = tree.normal_classes(n);
-  int best = 0;
-  for (int j = 1; j < static_cast<int>(classes.size()); ++j)
-    if (classes[j].dot(v) > classes[best].dot(v)) best = j;
-  return best;
-}
-
 void gather_class_shares(const ClusterTree& tree, const std::vector<long long>& half_of,
                          const std::vector<long long>& pair_pool, const std::vector<float>& pool,
                          LinkSet& links) {

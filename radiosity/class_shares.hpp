@@ -24,9 +24,6 @@ int end_classes(const ClusterTree& tree, int n, int other);
 /// The floats of class shares pair (a, b) carries: a's classes, then b's.
 int class_share_count(const ClusterTree& tree, int a, int b);
 
-/// The class of node n (index into tree.normal_classes(n)) closest to the normal v.
-int class_of(const ClusterTree& tree, int n, const Eigen::Vector3d& v);
-
 /// Shares of pair (a, b) from its rays (ignore0 on a's patch, ignore1 on b's; hit: blocked)
 /// with weight(r) the r-th ray's transport weight: out gets a's classes' parts of the
 /// unblocked weight, then b's, each end's summing to 1 (all 0 when every ray was blocked).
@@ -44,8 +41,8 @@ void split_by_class(const PatchMesh& mesh, const ClusterTree& tree, int a, int b
     if (hit[r]) continue;
     const double g = weight(static_cast<int>(r));
     total += g;
-    if (na > 0) sum[class_of(tree, a, mesh.normal(rays[r].ignore0))] += g;
-    if (nb > 0) sum[na + class_of(tree, b, mesh.normal(rays[r].ignore1))] += g;
+    if (na > 0) sum[tree.class_of(a, mesh.normal(rays[r].ignore0))] += g;
+    if (nb > 0) sum[na + tree.class_of(b, mesh.normal(rays[r].ignore1))] += g;
   }
   for (int j = 0; j < na + nb; ++j)
     out[j] = total > 0.0 ? static_cast<float>(sum[j] / total) : 0.0f;

@@ -21,7 +21,6 @@ ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<cons
     m_base[n] = classes;
     m_count[n] = static_cast<int>(tree.normal_classes(n).size());
     classes += m_count[n];
-    for (const Eigen::Vector3d& v : tree.normal_classes(n)) m_normal.push_back(v);
   }
   m_up.assign(classes, -1);
   m_area.assign(classes, 0.0);
@@ -34,9 +33,10 @@ ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<cons
     for (int c : tree.node(n).child) {
       const ClusterNode& cn = tree.node(c);
       if (cn.flat) {
-        m_flat_up[c] = best_class(n, cn.axis);
+        m_flat_up[c] = m_base[n] + tree.class_of(n, cn.axis);
       } else {
-        for (int j = m_base[c]; j < m_base[c] + m_count[c]; ++j) m_up[j] = best_class(n, m_normal[j]);
+        for (int j = 0; j < m_count[c]; ++j)
+          m_up[m_base[c] + j] = m_base[n] + tree.class_of(n, tree.normal_classes(c)[j]);
       }
     }
   }
@@ -63,13 +63,8 @@ ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<cons
   m_i.assign(m_w.size(), 0.0f);
 }
 
-// The class of held node n closest to `normal` (the normal itself, within the 1e-5 rad the
-// tree merged classes by).
-int ClassTransport::best_class(int n, const Eigen::Vector3d& normal) const {
-  int best = m_base[n];
-  for (int j = m_base[n]; j < m_base[n] + m_count[n]; ++j)
-    if (m_normal[j].dot(normal) > m_normal[best].dot(normal)) best = j;
-  return best;
+const Eigen::Vector3d& ClassTransport::normal(int n, int j) const {
+  return m_tree.normal_classes(n)[j];
 }
 
 void ClassTransport::pull(int n, const float* node_b) {
@@ -145,7 +140,7 @@ void ClassTransport::push(int n, std::span<const float> width_nm, float* const h
   double power[ClusterTree::max_normal_classes] = {}, total[ClusterTree::max_normal_classes] = {};
   for (int j = 0; j < m_count[n]; ++j)
     for (std::size_t k = 0; k < width_nm.size(); ++k)
-      total[j] += static_cast<double>(width_nm[k]) * m_i[(m_base[n] + j) * m_bins + k];
+      total[j] += static_cast<double>(width_nm[k]) * irr(m_base[n] + j)[k];
   // Part k of child `side` (k: the child's class, -1 for a flat child): its linear factor.
   const auto add = [&](int side, int k) {
     const int c = m_tree.node(n).child[side];

@@ -50,7 +50,7 @@ class ClassTransport {
   void receive(int n, const float* factor, const float* value);
 
   /// Class j (0 <= j < classes(n)) of node n: its unit normal and area-weighted centroid (m).
-  const Eigen::Vector3d& normal(int n, int j) const { return m_normal[m_base[n] + j]; }
+  const Eigen::Vector3d& normal(int n, int j) const;
   const Eigen::Vector3d& centroid(int n, int j) const { return m_centroid[m_base[n] + j]; }
   /// Adds to class j of node n the in-plane gradient (W m^-3) of the bin-summed irradiance one
   /// of its links brings (gradient push); cleared by clear().
@@ -68,7 +68,6 @@ class ClassTransport {
             Eigen::Vector3d* const inherited[2]);
 
  private:
-  int best_class(int n, const Eigen::Vector3d& normal) const;
   float* w(int j) { return &m_w[static_cast<std::size_t>(j) * m_bins]; }
   float* irr(int j) { return &m_i[static_cast<std::size_t>(j) * m_bins]; }
 
@@ -78,7 +77,6 @@ class ClassTransport {
   std::vector<int> m_count;                // per node: its classes
   std::vector<int> m_flat_up;              // per flat node: its class in a held parent, or -1
   std::vector<int> m_up;                   // per class of a held node: its parent's class
-  std::vector<Eigen::Vector3d> m_normal;   // per class, unit
   std::vector<double> m_area;              // per class: open-weighted area, m^2
   std::vector<double> m_area_all;          // per class: area, m^2
   std::vector<Eigen::Vector3d> m_centroid; // per class: area-weighted centroid, m

@@ -132,6 +132,14 @@ int ClusterTree::build(const PatchMesh& mesh, std::span<const double> emission,
   return index;
 }
 
+int ClusterTree::class_of(int n, const Eigen::Vector3d& v) const {
+  const auto classes = normal_classes(n);
+  int best = 0;
+  for (int j = 1; j < static_cast<int>(classes.size()); ++j)
+    if (classes[j].dot(v) > classes[best].dot(v)) best = j;
+  return best;
+}
+
 int ClusterTree::sample_patch(int n, double u) const {
   const ClusterNode& node = m_nodes[n];
   const double lo = m_area_prefix[node.first];

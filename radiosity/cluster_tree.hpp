@@ -75,6 +75,8 @@ class ClusterTree {
     return {m_class_normals.data() + m_class_offsets[n],
             m_class_normals.data() + m_class_offsets[n + 1]};
   }
+  /// The class of classed node n (index into normal_classes(n)) closest to the unit normal v.
+  int class_of(int n, const Eigen::Vector3d& v) const;
   /// The patch of node n holding area fraction u in [0, 1) of the node, in tree order: area-
   /// weighted sampling, stratified when u is.
   int sample_patch(int n, double u) const;
