@@ -34,8 +34,8 @@ struct ClusterNode {
   bool flat = true;
   /// Its patches have at most ClusterTree::max_normal_classes distinct normals (listed by
   /// ClusterTree::normal_classes): a box, a desk or a room of axis-aligned furniture. Such a
-  /// node can take a link whatever the facing of its patches: the transport then weights each
-  /// normal class by its own cosine toward the link.
+  /// node can take a link whatever the facing of its patches: the link's rays then share its
+  /// transport among the normal classes (class_shares.hpp, ClassTransport).
   bool classed = true;
   /// Largest emitted exitance of a patch inside, summed over bins, W m^-2.
   double max_emission = 0.0;

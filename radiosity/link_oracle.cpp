@@ -99,7 +99,7 @@ PairAction LinkOracle::classify(int ia, int ib) const {
   const Facing fa = facing(a, b), fb = facing(b, a);
   if (fa == Facing::back || fb == Facing::back) return PairAction::drop;
   // A non-flat node of many normals radiates and receives through its vector area: every
-  // patch must face. A classed one weights each of its normals by its own cosine.
+  // patch must face. A classed one shares the link among its normal classes by the link's rays.
   const bool must_a = !a.flat && !a.classed && fa == Facing::mixed,
              must_b = !b.flat && !b.classed && fb == Facing::mixed;
   if (must_a && must_b) return a.radius >= b.radius ? PairAction::split_a : PairAction::split_b;

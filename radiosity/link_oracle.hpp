@@ -3,9 +3,9 @@
 
 #include <cstdint>
 
-#include "radiosity/cluster_tree.hpp"
-
 #include <Eigen/Core>
+
+#include "radiosity/cluster_tree.hpp"
 
 namespace relrad {
 

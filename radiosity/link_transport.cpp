@@ -62,12 +62,14 @@ LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
 }
 
 // Per link with a per-class end, in each receiver's link order (LinkSet::class_shares): the
-// source's class factors, then the receiver's (ClassTransport).
+// source's class factors, then the receiver's (ClassTransport); and per link which of its ends
+// are class ends, so that the gather, run every iteration, does not test their facing again.
 void LinkTransport::set_class_factors() {
   const int nodes = m_tree.node_count();
   const ClassTransport& classes = *m_classes;
   m_factors.assign(m_links.class_shares.size(), 0.0f);
   if (m_factors.empty()) return;
+  m_class_ends.assign(m_links.source.size(), 0);
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
     for (int n = r.begin(); n != r.end(); ++n) {
       long long at = m_links.class_offsets[n];
@@ -76,10 +78,12 @@ void LinkTransport::set_class_factors() {
         if (class_end(m_tree.node(s), m_tree.node(n))) {
           classes.source_factors(s, &m_links.class_shares[at], &m_factors[at]);
           at += classes.classes(s);
+          m_class_ends[l] |= kSourceEnd;
         }
         if (class_end(m_tree.node(n), m_tree.node(s))) {
           classes.receiver_factors(n, &m_links.class_shares[at], &m_factors[at]);
           at += classes.classes(n);
+          m_class_ends[l] |= kReceiverEnd;
         }
       }
     }
@@ -241,7 +245,7 @@ void LinkTransport::radiate(int s, const float* factor, const Eigen::Vector3d& u
     const float sx = static_cast<float>(f * u.x() / proj),
                 sy = static_cast<float>(f * u.y() / proj),
                 sz = static_cast<float>(f * u.z() / proj);
-    const float *wx = &m_w[(3 * m_vec[s]) * m_bins], *wy = wx + m_bins, *wz = wy + m_bins;
+    const float *wx = vec(m_w, s, 0), *wy = vec(m_w, s, 1), *wz = vec(m_w, s, 2);
     for (int k = 0; k < m_bins; ++k) value[k] = sx * wx[k] + sy * wy[k] + sz * wz[k];
   } else {
     const float* bs = &m_node_b(s, 0);
@@ -292,12 +296,13 @@ void LinkTransport::gather() {
           axpy(hn, f, &m_node_b(s, 0), m_bins);
           continue;
         }
+        const unsigned char ends = m_class_ends.empty() ? 0 : m_class_ends[l];
         const float *source_factor = nullptr, *receiver_factor = nullptr;
-        if (class_end(m_tree.node(s), recv)) {
+        if (ends & kSourceEnd) {
           source_factor = &m_factors[at];
           at += m_classes->classes(s);
         }
-        if (class_end(recv, m_tree.node(s))) {
+        if (ends & kReceiverEnd) {
           receiver_factor = &m_factors[at];
           at += m_classes->classes(n);
         }
@@ -361,8 +366,9 @@ void LinkTransport::push(RowMatrix& h) {
       Eigen::Vector3d* const down[2] = {
           m_gradient_push ? &inherited[node.child[0]] : nullptr,
           m_gradient_push ? &inherited[node.child[1]] : nullptr};
-      m_classes->push(n, m_gradient_push ? std::span<const float>(m_width) : std::span<const float>{},
-                      hc, down);
+      const std::span<const float> widths =
+          m_gradient_push ? std::span<const float>(m_width) : std::span<const float>{};
+      m_classes->push(n, widths, hc, down);
     }
   }
 }

@@ -74,14 +74,21 @@ class LinkTransport {
   Eigen::Vector3d links_gradient(int n, const std::vector<double>& bsum) const;
   double projected(int n, const Eigen::Vector3d& u) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
-  float* vec(std::vector<float>& v, int n, int c) { return &v[(3 * m_vec[n] + c) * m_bins]; }
+  float* vec(std::vector<float>& v, int n, int c) { return &v[vec_at(n, c)]; }
+  const float* vec(const std::vector<float>& v, int n, int c) const { return &v[vec_at(n, c)]; }
+  std::size_t vec_at(int n, int c) const {
+    return (3 * static_cast<std::size_t>(m_vec[n]) + c) * static_cast<std::size_t>(m_bins);
+  }
 
   const ClusterTree& m_tree;
   const LinkSet& m_links;
   int m_bins;
-  std::vector<int> m_vec;  // per node: index into the vector blocks, -1 when flat or classed
+  std::vector<int> m_vec;  // per node: index into the vector blocks, -1 when flat
   std::optional<ClassTransport> m_classes;
   std::vector<float> m_factors;  // class factors of the links with a per-class end
+  // Per link (empty when no link has a class end): which of its ends are class ends.
+  static constexpr unsigned char kSourceEnd = 1, kReceiverEnd = 2;
+  std::vector<unsigned char> m_class_ends;
   RowMatrix m_node_b, m_node_h;  // nodes x bins: area-averaged radiosity, uniform irradiance
   std::vector<float> m_w, m_i;   // 3 x bins per non-flat node: W (W nm^-1), I (W m^-2 nm^-1)
   // Linear push (flat nodes): per node the bin-summed radiosity (pull, W m^-2) and the

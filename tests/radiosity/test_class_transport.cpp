@@ -1,7 +1,7 @@
 // Clusters of a few orientations (a box) carried per normal class: the tree lists the classes,
-// a link's light reaches only the faces toward its source with the link's power, and the box
-// shows a receiver only the radiosity of the faces it sees. Exact values for a far other end:
-// the box is axis-aligned, so every cosine is a coordinate of the link's direction.
+// a link's light reaches each face by the face's share of the link with the link's power, the
+// box shows a receiver each face's radiosity by its share, and the shares from a link's rays
+// give nothing to faces no ray can reach (boxes' bottoms on the floor).
 #include <gtest/gtest.h>
 
 #include <cmath>
