@@ -113,33 +113,63 @@ bool on_boundary(const TriMesh& mesh, const PlaneFrame& plane, const Eigen::Vect
   return false;
 }
 
-/// Overlay: a planar surface parallel to the plane (within 1 degree) whose every vertex lies
-/// more than tolerance_m and at most gap_m off it (a lamp panel 0.1 mm below the ceiling)
-/// hides the part of the plane under it. Its outline's edges inside surface, and not along
-/// surface's boundary, are appended to segments.
-template <typename Inside>
-void add_overlay_outline(const TriMesh& surface, const PlaneFrame& plane, const TriMesh& other,
-                         double tolerance_m, double gap_m, const Inside& inside,
-                         std::vector<Segment>& segments) {
-  if (!(gap_m > tolerance_m) || other.n_faces() == 0) return;
-  for (TriMesh::VertexHandle v : other.vertices()) {
-    const double h = std::abs(plane.height(vertex_point(other, v)));
-    if (!(h > tolerance_m && h <= gap_m)) return;
+/// The pieces of the 2D segment p + t (q - p), t in [0, 1], that lie on the triangles (within
+/// tolerance_m of one), as merged parameter intervals: a contact line that runs past the
+/// surface's edge (a sill reaching out of its window niche along the reveal) is kept where it
+/// is on the surface.
+std::vector<std::array<double, 2>> pieces_on(const Eigen::Vector2d& p, const Eigen::Vector2d& q,
+                                             const std::vector<std::array<Eigen::Vector2d, 3>>& triangles,
+                                             double tolerance_m) {
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  std::vector<std::array<double, 2>> spans;
+  for (const auto& t : triangles) {
+    const double orientation = cross(t[1] - t[0], t[2] - t[0]) >= 0 ? 1.0 : -1.0;
+    double lo = 0.0, hi = 1.0;
+    for (int k = 0; k < 3 && lo <= hi; ++k) {
+      const Eigen::Vector2d a = t[k], b = t[(k + 1) % 3];
+      const double length = (b - a).norm();
+      if (length == 0.0) continue;
+      // Signed distance outside edge a->b, linear along the segment: d0 + s (d1 - d0). An end
+      // within tolerance_m counts as on the edge; an end beyond it is cut at the edge itself,
+      // so that no piece ends outside the surface.
+      const double d0 = -cross(b - a, p - a) / length * orientation;
+      const double d1 = -cross(b - a, q - a) / length * orientation;
+      if (d0 > tolerance_m && d1 > tolerance_m) hi = -1.0;
+      else if (d0 > tolerance_m) lo = std::max(lo, d1 < 0 ? d0 / (d0 - d1) : 1.0);
+      else if (d1 > tolerance_m) hi = std::min(hi, d0 < 0 ? d0 / (d0 - d1) : 0.0);
+    }
+    if (lo <= hi) spans.push_back({lo, hi});
   }
+  std::sort(spans.begin(), spans.end());
+  const double length = (q - p).norm(), join = length > 0 ? tolerance_m / length : 1.0;
+  std::vector<std::array<double, 2>> merged;
+  for (const auto& span : spans)
+    if (!merged.empty() && span[0] <= merged.back()[1] + join) merged.back()[1] = std::max(merged.back()[1], span[1]);
+    else merged.push_back(span);
+  std::erase_if(merged, [&](const auto& m) { return (m[1] - m[0]) * length <= tolerance_m; });
+  return merged;
+}
+
+/// Overlay faces of other: parallel to the plane (within 1 degree), every vertex more than
+/// tolerance_m and at most gap_m off it (a lamp panel 0.1 mm below the ceiling, a sheet pinned
+/// 1 mm before a board, a sill's end 1 mm from a reveal). They hide the part of the plane under
+/// them. Face by face, so that a surface with sheets elsewhere too (papers on a desk as well as
+/// on the board) still hides what it covers.
+std::vector<unsigned char> overlay_faces(const PlaneFrame& plane, const TriMesh& other,
+                                         double tolerance_m, double gap_m) {
+  std::vector<unsigned char> over(other.n_faces(), 0);
+  if (!(gap_m > tolerance_m)) return over;
+  const double cos_parallel = std::cos(std::numbers::pi / 180.0);
   for (TriMesh::FaceHandle f : other.faces()) {
     const auto [a, b, c] = face_points(other, f);
-    if (!(std::abs((b - a).cross(c - a).normalized().dot(plane.normal)) >= std::cos(std::numbers::pi / 180.0)))
-      return;
+    bool near = true;
+    for (const Eigen::Vector3d& x : {a, b, c}) {
+      const double h = std::abs(plane.height(x));
+      near = near && h > tolerance_m && h <= gap_m;
+    }
+    over[f.idx()] = near && std::abs((b - a).cross(c - a).normalized().dot(plane.normal)) >= cos_parallel;
   }
-  for (TriMesh::HalfedgeHandle h : other.halfedges()) {
-    if (!other.is_boundary(h)) continue;
-    const Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)),
-                          q = vertex_point(other, other.to_vertex_handle(h));
-    const Eigen::Vector2d p2 = plane.to_2d(p), q2 = plane.to_2d(q);
-    if ((p2 - q2).norm() <= tolerance_m) continue;
-    if (!inside(p2) || !inside(q2) || on_boundary(surface, plane, p2, q2, tolerance_m)) continue;
-    segments.push_back({plane.to_3d(p2.x(), p2.y()), plane.to_3d(q2.x(), q2.y())});
-  }
+  return over;
 }
 
 }  // namespace
@@ -154,10 +184,6 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
   const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
   if (!plane) return {};
   const auto triangles = triangles_2d(surface, *plane);
-  auto inside = [&](const Eigen::Vector2d& p) {
-    return std::any_of(triangles.begin(), triangles.end(),
-                       [&](const auto& t) { return distance_to_triangle(p, t) <= tolerance_m; });
-  };
   const double cos_leave = std::cos(8.0 * std::numbers::pi / 180.0);
   // Up to the overlay gap: a box hung 1 mm under a ceiling hides the ceiling above it.
   const double near_m = std::max(tolerance_m, overlay_gap_m);
@@ -165,25 +191,39 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
   for (std::size_t t = 0; t < clean.size(); ++t) {
     if (static_cast<int>(t) == skip) continue;
     const TriMesh& other = clean[t];
+    const std::vector<unsigned char> over = overlay_faces(*plane, other, tolerance_m, overlay_gap_m);
     for (TriMesh::EdgeHandle e : other.edges()) {
-      const TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
-      const Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
+      TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
+      Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
       if (!(std::abs(plane->height(p)) <= near_m && std::abs(plane->height(q)) <= near_m)) continue;
       if ((p - q).norm() <= tolerance_m) continue;
+      // A contact: the edge of a face that leaves the plane (a block's side standing on the
+      // floor); or an overlay's outline: an edge with an overlay face on one side only.
       bool leaves = false;
+      int overlay_sides = 0;
       for (TriMesh::HalfedgeHandle side : {h, other.opposite_halfedge_handle(h)}) {
         const TriMesh::FaceHandle f = other.face_handle(side);
         if (!f.is_valid()) continue;
         const auto [a, b, c] = face_points(other, f);
         const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
         if (std::abs(n.dot(plane->normal)) < cos_leave) leaves = true;
+        overlay_sides += over[f.idx()];
       }
-      if (!leaves) continue;
+      if (!leaves && overlay_sides != 1) continue;
+      if (!leaves) {  // an outline runs along the overlay's boundary halfedge (the mesher's
+                      // result depends on a constraint's direction)
+        const TriMesh::FaceHandle f = other.face_handle(h);
+        if (f.is_valid() && over[f.idx()]) std::swap(p, q);
+      }
       const Eigen::Vector2d p2 = plane->to_2d(p), q2 = plane->to_2d(q);
-      if (!inside(p2) || !inside(q2) || on_boundary(surface, *plane, p2, q2, tolerance_m)) continue;
-      segments.push_back({plane->to_3d(p2.x(), p2.y()), plane->to_3d(q2.x(), q2.y())});
+      for (const auto& [t0, t1] : pieces_on(p2, q2, triangles, tolerance_m)) {
+        // Whole ends stay bitwise the edge's: lines that meet at a corner must meet exactly.
+        const Eigen::Vector2d a2 = t0 > 0.0 ? Eigen::Vector2d(p2 + t0 * (q2 - p2)) : p2;
+        const Eigen::Vector2d b2 = t1 < 1.0 ? Eigen::Vector2d(p2 + t1 * (q2 - p2)) : q2;
+        if (on_boundary(surface, *plane, a2, b2, tolerance_m)) continue;
+        segments.push_back({plane->to_3d(a2.x(), a2.y()), plane->to_3d(b2.x(), b2.y())});
+      }
     }
-    add_overlay_outline(surface, *plane, other, tolerance_m, overlay_gap_m, inside, segments);
   }
   return segments;
 }

@@ -15,14 +15,16 @@ namespace relrad {
 /// A straight segment in the scene frame, m.
 using Segment = std::array<Eigen::Vector3d, 2>;
 
-/// The contact segments of surface `s` among the clean surfaces: edges of other surfaces that lie
-/// in s's plane (both ends within tolerance_m of it), inside s (both ends on one of its
-/// triangles, within tolerance_m) and next to a face of theirs that leaves the plane (more than
-/// 8 degrees from it: a block side standing on the floor, not a rug lying on it); and the
-/// outlines, projected into s's plane, of overlays: planar surfaces parallel to s (within 1
-/// degree) lying between tolerance_m and overlay_gap_m off its plane (a lamp panel hung just
-/// below the ceiling), which hide what is under them. Empty when s is not planar (normals
-/// within 3e-5 rad and vertices within tolerance_m of one plane).
+/// The contact segments of surface `s` among the clean surfaces, each cut to its pieces on s
+/// (within tolerance_m of one of s's triangles) and not along s's boundary: edges of other
+/// surfaces that lie in s's plane (both ends within tolerance_m of it, or within
+/// overlay_gap_m) next to a face of theirs that leaves the plane (more than 8 degrees from it:
+/// a block side standing on the floor, not a rug lying on it); and the outlines, projected into
+/// s's plane, of overlays: faces parallel to s (within 1 degree) lying between tolerance_m and
+/// overlay_gap_m off its plane (a lamp panel hung just below the ceiling, a sheet pinned 1 mm
+/// before a board), which hide what is under them, taken face by face whatever else their
+/// surface holds. Empty when s is not planar (normals within 3e-5 rad and vertices within
+/// tolerance_m of one plane).
 std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
                                       double overlay_gap_m = 0.0);
 

@@ -227,6 +227,57 @@ TEST(ContactMesh, ABoxHungJustBelowTheCeilingLeavesItsOutline) {
   EXPECT_TRUE(contact_segments(surfaces, 0, 1e-5, 5e-4).empty()) << "1 mm is beyond a 0.5 mm gap";
 }
 
+TEST(ContactMesh, ASheetHidesWhatItCoversWhereverElseItsSurfaceLies) {
+  // A sheet 1 mm before a board (z = 0, facing +z) and, in the same surface (one material),
+  // a sheet lying on a desk 0.7 m away: the first still hides the board under it. The overlay
+  // is found face by face, not only when all of its surface lies just before the board.
+  TriMesh board, paper;
+  add_quad(board, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
+  const double z = 1e-3;
+  add_quad(paper, {0.2, 0.3, z}, {0.5, 0.3, z}, {0.5, 0.7, z}, {0.2, 0.7, z});
+  add_quad(paper, {0.6, 0.5, 0.7}, {0.9, 0.5, 0.7}, {0.9, 0.5, 0.4}, {0.6, 0.5, 0.4});
+  // Gap limits as all_contacts sets them for a 1.4 m scene: 1.4e-5 and 1.4e-3 m.
+  const std::vector<Segment> outline = contact_segments({welded(board), welded(paper)}, 0, 1.4e-5, 1.4e-3);
+  ASSERT_EQ(outline.size(), 4u) << "the pinned sheet's outline, not its diagonal";
+  double length = 0.0;
+  for (const Segment& s : outline) {
+    EXPECT_NEAR(s[0].z(), 0.0, 1e-12) << "projected into the board's plane";
+    length += (s[0] - s[1]).norm();
+  }
+  EXPECT_NEAR(length, 1.4, 1e-12);
+}
+
+TEST(ContactMesh, ALineRunningPastTheSurfaceIsKeptWhereItIsOnIt) {
+  // A box standing on a 1 m floor and overhanging its edge x = 1 by 0.2 m (a sill reaching out
+  // of its window niche along the reveal): its footprint's sides are cut at the edge, the side
+  // beyond it is dropped, and no piece runs along the floor's boundary.
+  TriMesh floor, box;
+  add_quad(floor, {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0});
+  const double x0 = 0.8, x1 = 1.2, z0 = 0.3, z1 = 0.6, h = 0.1;
+  add_quad(box, {x0, 0, z0}, {x1, 0, z0}, {x1, h, z0}, {x0, h, z0});
+  add_quad(box, {x1, 0, z0}, {x1, 0, z1}, {x1, h, z1}, {x1, h, z0});
+  add_quad(box, {x1, 0, z1}, {x0, 0, z1}, {x0, h, z1}, {x1, h, z1});
+  add_quad(box, {x0, 0, z1}, {x0, 0, z0}, {x0, h, z0}, {x0, h, z1});
+  const std::vector<Segment> lines = contact_segments({welded(floor), welded(box)}, 0, 1e-6);
+  ASSERT_EQ(lines.size(), 3u);
+  double length = 0.0;
+  for (const Segment& s : lines) {
+    length += (s[0] - s[1]).norm();
+    for (const V& p : s) EXPECT_LE(p.x(), 1.0 + 1e-12) << "on the floor";
+  }
+  EXPECT_NEAR(length, 0.2 + 0.2 + 0.3, 1e-12);
+  const auto mesh = contact_mesh(welded(floor), lines, 0.1, 1000000, false);
+  ASSERT_TRUE(mesh);
+  EXPECT_NEAR(mesh_area(*mesh), 1.0, 1e-12);
+  double under = 0.0;  // the covered strip is a union of whole elements
+  for (TriMesh::FaceHandle f : mesh->faces()) {
+    const auto p = face_points(*mesh, f);
+    const V c = (p[0] + p[1] + p[2]) / 3;
+    if (c.x() > x0 && c.z() > z0 && c.z() < z1) under += 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm();
+  }
+  EXPECT_NEAR(under, 0.2 * 0.3, 1e-12);
+}
+
 TEST(ContactMesh, UngradedMeshFollowsTheLinesWithElementsOfTheTargetSize) {
   // Without CGAL's angle refinement: the same footprint, edges no longer than the target, and
   // about 2 area / target^2 triangles rather than the graded mesh's count near small features.
