@@ -36,9 +36,15 @@ std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
 }
 
 std::vector<double> variation_across(const PatchMesh& mesh, std::span<const double> gradient,
+                                     std::span<const double> penumbra,
                                      std::span<const double> reflectance) {
+  if (gradient.empty() && penumbra.empty()) return {};
   std::vector<double> out(mesh.face_count(), 0.0);
-  for (int f = 0; f < mesh.face_count(); ++f) out[f] = reflectance[f] * gradient[f] * diagonal(mesh, f);
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const double smooth = gradient.empty() ? 0.0 : gradient[f] * diagonal(mesh, f);
+    const double shadow = penumbra.empty() ? 0.0 : penumbra[f];
+    out[f] = reflectance[f] * std::max(smooth, shadow);
+  }
   return out;
 }
 

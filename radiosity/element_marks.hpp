@@ -24,9 +24,13 @@ std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 double threshold, double min_diagonal_m,
                                                 std::span<const double> within = {});
 
-/// Per face: reflectance[f] x gradient[f] (W m^-3) x its bounding-box diagonal (m), the
-/// variation of its reflected radiosity across it, W m^-2 (the `within` of the marks above).
+/// Per face, the variation of its reflected radiosity across it, W m^-2 (the `within` of the
+/// marks above): reflectance[f] x the larger of gradient[f] (W m^-3) x its bounding-box
+/// diagonal (m), a smooth falloff, and penumbra[f] (W m^-2), the irradiance its partly visible
+/// links would bring unoccluded, which a shadow edge across it takes away from part of it.
+/// Either span may be empty (that estimate is left out); empty result when both are.
 std::vector<double> variation_across(const PatchMesh& mesh, std::span<const double> gradient,
+                                     std::span<const double> penumbra,
                                      std::span<const double> reflectance);
 
 }  // namespace relrad

@@ -33,6 +33,7 @@ struct Candidate {
   long long first = 0;
   int count = 0;
   double cached = -1.0;  // the pair's t from LinkOptions::reuse, or -1
+  unsigned char cached_visible = 255;  // its LinkSet::visible from the reuse
   // Leaf pairs: the unoccluded form factor over the source's area (m^-2), from the first
   // sampling, for the penumbra's extra rays; -1 for cluster pairs and before sampling.
   double unoccluded = -1.0;
@@ -175,6 +176,14 @@ struct HalfLink {
 
 constexpr int kShareSlots = max_class_share_floats;
 
+// LinkSet::visible of a candidate with `blocked` of its cast rays blocked (its cached value's
+// when it took one).
+unsigned char visible_of(const Candidate& c, int blocked) {
+  if (c.cached >= 0.0) return c.cached_visible;
+  if (c.count <= 0) return 255;
+  return static_cast<unsigned char>(std::lround(255.0 * (c.count - blocked) / c.count));
+}
+
 /// One batch of shadow rays: k slots per candidate, compacted into the dense buffer that is
 /// cast. Reused by every block: fresh 40 MB buffers per block cost more in construction and
 /// first-touch page faults than the link sampling itself.
@@ -193,6 +202,7 @@ struct Scratch {
   std::vector<float> pool;  // every linked pair's shares, appended block after block
   // Per linked pair (half-links 2p: a <- b and 2p + 1: b <- a), its shares' place in pool or -1.
   std::vector<long long> pair_pool;
+  std::vector<unsigned char> half_visible;  // per half-link: LinkSet::visible
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
   std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
@@ -305,7 +315,7 @@ void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
 void finish_block(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
                   std::vector<Candidate>& block, int k_total, std::vector<HalfLink>& out,
                   LinkSet& links, Scratch& scratch,
-                  bool keep, std::vector<std::pair<std::uint64_t, double>>& cache,
+                  bool keep, std::vector<PairCache::Entry>& cache,
                   const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again,
                   int penumbra_rays, const ClassShareSource& classes) {
   const std::size_t n = block.size();
@@ -358,6 +368,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   });
   out.resize(base + count);
   scratch.pair_pool.resize((base + count) / 2, -1);
+  scratch.half_visible.resize(base + count, 255);
   if (keep) cache.resize(cache_base + n);
   links.leaf_links += tbb::parallel_reduce(  // an integer sum: any order gives the same
       tbb::blocked_range<std::size_t>(0, n, 1024), 0LL,
@@ -368,7 +379,8 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           // that links it again casts its rays again and splits it again.
           if (keep)
             cache[cache_base + c] = {pair_key(block[c].a, block[c].b),
-                                     scratch.resplit[c] ? -1.0 : t.ab};
+                                     scratch.resplit[c] ? -1.0 : t.ab,
+                                     visible_of(block[c], scratch.blocked[c])};
           if (scratch.resplit[c] || (t.ab <= 0.0 && t.ba <= 0.0)) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
@@ -376,6 +388,8 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,
                                            static_cast<float>(a.area * t.ba)};
           scratch.pair_pool[(base + scratch.at[c]) / 2] = scratch.pool_at[c];
+          const unsigned char v = visible_of(block[c], scratch.blocked[c]);
+          scratch.half_visible[base + scratch.at[c]] = scratch.half_visible[base + scratch.at[c] + 1] = v;
           leaves += a.leaf() && b.leaf() ? 2 : 0;
         }
         return leaves;
@@ -385,11 +399,11 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
 
 }  // namespace
 
-double PairCache::find(int a, int b) const {
+const PairCache::Entry* PairCache::find(int a, int b) const {
   const std::uint64_t k = pair_key(a, b);
   const auto it = std::lower_bound(entries.begin(), entries.end(), k,
-                                   [](const auto& e, std::uint64_t v) { return e.first < v; });
-  return it != entries.end() && it->first == k ? it->second : -1.0;
+                                   [](const Entry& e, std::uint64_t v) { return e.key < v; });
+  return it != entries.end() && it->key == k ? &*it : nullptr;
 }
 
 std::vector<long long> links_per_patch(const ClusterTree& tree, const LinkSet& links) {
@@ -450,8 +464,9 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                                 options.reuse && class_share_count(tree, p.a, p.b) == 0 &&
                                 (options.patch_radiosity.empty() ||
                                  (tree.node(p.a).leaf() && tree.node(p.b).leaf()));
-                            block[k - start] = {p.a, p.b, 0, 0,
-                                                reusable ? options.reuse->find(p.a, p.b) : -1.0};
+                            const PairCache::Entry* e = reusable ? options.reuse->find(p.a, p.b) : nullptr;
+                            block[k - start] = {p.a, p.b, 0, 0, e ? e->value : -1.0};
+                            if (e && e->value >= 0.0) block[k - start].cached_visible = e->visible;
                           }
                         });
       finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
@@ -472,7 +487,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
 
   // Keys are unique, so the sorted order (and the cache) is independent of the thread count.
   tbb::parallel_sort(links.pairs.entries.begin(), links.pairs.entries.end(),
-                     [](const auto& x, const auto& y) { return x.first < y.first; });
+                     [](const auto& x, const auto& y) { return x.key < y.key; });
   // Group by receiver node: a stable counting sort keeps the deterministic order. A fixed
   // number of chunks (not threads) count and scatter in parallel; slots run receiver-major,
   // then chunk, then position, exactly the serial stable order.
@@ -500,6 +515,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   links.source.resize(half.size());
   links.factor.resize(half.size());
   links.direction.resize(half.size());
+  links.visible.resize(half.size());
   std::vector<long long> half_of(half.size());  // per link: its half-link
   tbb::parallel_for(0, chunks, [&](int c) {
     const auto [lo, hi] = chunk_range(c);
@@ -508,6 +524,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
       const long long at = cursor[half[k].receiver]++;
       links.source[at] = half[k].source;
       links.factor[at] = half[k].factor;
+      links.visible[at] = scratch.half_visible[k];
       half_of[at] = static_cast<long long>(k);
     }
   });

@@ -22,9 +22,14 @@ class ClusterTree;
 /// is a pure function of (seed, a, b, shadow_rays), so a later build with the same seed and
 /// ray count reuses it instead of casting its rays again: the result is bitwise the same.
 struct PairCache {
-  std::vector<std::pair<std::uint64_t, double>> entries;
-  /// The cached value of pair (a, b), or -1 when the pair is not in the cache.
-  double find(int a, int b) const;
+  struct Entry {
+    std::uint64_t key;
+    double value;             // the pair's transport sum; -1: unknown (split for visibility)
+    unsigned char visible;    // LinkSet::visible of its links
+  };
+  std::vector<Entry> entries;
+  /// The cached entry of pair (a, b), or null when the pair is not in the cache.
+  const Entry* find(int a, int b) const;
 };
 
 /// Refinement settings. Radiosities are scalars summed over bins, W m^-2.
@@ -66,7 +71,7 @@ struct LinkOptions {
   std::uint64_t seed = 1;
   /// Pairs of an earlier build with the same seed and shadow_rays (or null): reused.
   const PairCache* reuse = nullptr;
-  /// Fill LinkSet::pairs (for a later build): 16 bytes per linked pair.
+  /// Fill LinkSet::pairs (for a later build): 24 bytes per linked pair.
   bool keep_pairs = false;
   /// Visibility refinement: a cluster pair whose shadow rays are partly blocked and whose
   /// error estimate exceeds visibility_epsilon * b_reference is split instead of linked (its
@@ -94,6 +99,10 @@ struct LinkSet {
   /// per end), from the link's own unblocked shadow rays. Receiver n's links' shares start at
   /// class_offsets[n].
   std::vector<long long> class_offsets;
+  /// Per link: the fraction of its first shadow_rays rays that were unblocked, x 255 (255:
+  /// all). A partly visible link of a leaf marks a penumbra on its receiver
+  /// (LinkTransport::patch_penumbra_irradiance).
+  std::vector<unsigned char> visible;
   std::vector<float> class_shares;
   long long rays = 0;
   long long leaf_links = 0;

@@ -148,7 +148,8 @@ double LinkTransport::projected(int n, const Eigen::Vector3d& u) const {
   return open > 1e-9 * std::abs(all) ? open : all;
 }
 
-std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b, int patches) const {
+// Per node, its area-weighted mean bin-summed radiosity under b (W m^-2).
+std::vector<double> LinkTransport::node_bsum(const RowMatrix& b) const {
   const int nodes = m_tree.node_count();
   std::vector<double> bsum(nodes, 0.0);
   for (int n = nodes - 1; n >= 0; --n) {  // children first: area-weighted node means
@@ -159,6 +160,30 @@ std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b,
       for (int c : node.child) bsum[n] += m_tree.node(c).area * bsum[c] / node.area;
     }
   }
+  return bsum;
+}
+
+std::vector<double> LinkTransport::patch_penumbra_irradiance(const RowMatrix& b, int patches) const {
+  const std::vector<double> bsum = node_bsum(b);
+  std::vector<double> out(patches, 0.0);
+  if (m_links.visible.empty()) return out;
+  tbb::parallel_for(tbb::blocked_range<int>(0, m_tree.node_count(), 256), [&](const tbb::blocked_range<int>& r) {
+    for (int n = r.begin(); n != r.end(); ++n) {
+      const ClusterNode& node = m_tree.node(n);
+      if (!node.leaf() || node.patch < 0 || node.patch >= patches) continue;
+      double sum = 0.0;
+      for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l)
+        if (m_links.visible[l] < 255 && m_links.visible[l] > 0)
+          sum += m_links.factor[l] * bsum[m_links.source[l]] * 255.0 / m_links.visible[l];
+      out[node.patch] = sum;
+    }
+  });
+  return out;
+}
+
+std::vector<double> LinkTransport::patch_irradiance_gradient(const RowMatrix& b, int patches) const {
+  const int nodes = m_tree.node_count();
+  const std::vector<double> bsum = node_bsum(b);
   std::vector<Eigen::Vector3d> total(nodes, Eigen::Vector3d::Zero());
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
     for (int n = r.begin(); n != r.end(); ++n) {

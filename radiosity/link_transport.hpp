@@ -49,8 +49,15 @@ class LinkTransport {
   /// bin-summed irradiance under radiosity b, as the links reaching it and its flat ancestors
   /// give it: per link, the link's irradiance times kernel_gradient. It sees the smooth falloff
   /// across an element that no neighbour's value shows yet (one element on a block's top), not
-  /// shadows, which the jumps between neighbours find.
+  /// shadows, which the jumps between neighbours and patch_penumbra_irradiance find.
   std::vector<double> patch_irradiance_gradient(const RowMatrix& b, int patches) const;
+
+  /// Per patch (patches entries), the irradiance (bin-summed, W m^-2) that its own partly
+  /// visible links would bring unoccluded: sum over them of F B_source / (fraction of their
+  /// rays unblocked), F with its visibility. A shadow edge crossing an element changes its
+  /// irradiance by up to that much across it. Links at its clusters are left out: their
+  /// partial visibility says how the cluster's parts differ, not how one element varies.
+  std::vector<double> patch_penumbra_irradiance(const RowMatrix& b, int patches) const;
 
  private:
   void pull(const RowMatrix& b);
@@ -72,6 +79,7 @@ class LinkTransport {
                                             const ClusterNode& source);
   void class_gradients(int n, int s, float f, const float* factor);
   Eigen::Vector3d links_gradient(int n, const std::vector<double>& bsum) const;
+  std::vector<double> node_bsum(const RowMatrix& b) const;
   double projected(int n, const Eigen::Vector3d& u) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
   float* vec(std::vector<float>& v, int n, int c) { return &v[vec_at(n, c)]; }

@@ -1,6 +1,7 @@
 #include "radiosity/solver.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -236,6 +237,12 @@ double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
   return binned.emitted_w / scene.mesh.total_area() / (1.0 - mean_reflectance(scene, binned));
 }
 
+/// What a round's last links tell about the variation inside each element (element_marks.hpp).
+struct RoundMarks {
+  std::vector<double> gradient;  // per element: irradiance gradient, W m^-3 (or empty)
+  std::vector<double> penumbra;  // per element: irradiance of its partly visible links, W m^-2
+};
+
 /// One round of the solve on the current mesh: cluster tree, link passes, iterations from b.
 /// Round 0 runs options.refine_passes passes (the first from emission estimates); later rounds
 /// one BF pass from the previous round's radiosities. With exits, the exit fractions are
@@ -243,7 +250,7 @@ double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
 void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOptions& options,
                  int round, RowMatrix& b, RowMatrix& h, SolverReport& report, Exits* exits,
                  const std::function<void(const char*, double)>& progress,
-                 std::vector<double>* gradient = nullptr) {
+                 RoundMarks* marks = nullptr) {
   const PatchMesh& mesh = scene.mesh;
   const int n = mesh.face_count();
   const auto t_setup = Clock::now();
@@ -313,7 +320,10 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     if (!last) pass_options.tolerance = std::max(options.tolerance, 1e-2);
     iterate(scene, binned, transport, pass_options, !last, b, h, report,
             [&](double f) { progress(solve.c_str(), f); });
-    if (last && gradient) *gradient = transport.patch_irradiance_gradient(b, n);
+    if (last && marks) {
+      if (options.gradient_marks) marks->gradient = transport.patch_irradiance_gradient(b, n);
+      if (options.penumbra_marks) marks->penumbra = transport.patch_penumbra_irradiance(b, n);
+    }
     report.solve_seconds += seconds_since(t_solve);
   }
   if (exits && options.escape_rays > 0) {
@@ -395,14 +405,13 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
                         scene.mesh.face_count() < options.max_elements;
       const bool final_pass = !more || options.round_epsilon_factor == 1.0;
       // Exits (escaped and back-absorbed power, for the report) only where the solve may end.
-      std::vector<double> gradient;
+      RoundMarks inside;
       solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report,
-                  final_pass ? &exits : nullptr, progress,
-                  more && options.gradient_marks ? &gradient : nullptr);
+                  final_pass ? &exits : nullptr, progress, more ? &inside : nullptr);
       if (!more) break;
       const std::vector<double> within =
-          gradient.empty() ? std::vector<double>{}
-                           : variation_across(scene.mesh, gradient, effective_reflectance(scene, binned, h));
+          variation_across(scene.mesh, inside.gradient, inside.penumbra,
+                           effective_reflectance(scene, binned, h));
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
           scene.mesh, bin_sums(b, binned.width), options.element_epsilon * reference_radiosity(scene, binned),
           options.min_element_for(scene_diagonal(scene.mesh)), within);

@@ -69,6 +69,11 @@ struct SolverOptions {
   /// (reflectance x irradiance gradient of their links x diagonal, LinkTransport::
   /// patch_irradiance_gradient): a falloff on a surface too coarse for its neighbours to show.
   bool gradient_marks = true;
+  /// Also split elements in a penumbra: those with a partly visible link of their own, by the
+  /// irradiance those links would bring unoccluded (LinkTransport::patch_penumbra_irradiance)
+  /// times reflectance, against the same jump. A shadow edge inside an element that no
+  /// neighbour's value shows yet (the frame's shadow on a window reveal).
+  bool penumbra_marks = true;
   /// Link threshold of the rounds before the last, as a multiple of refine_epsilon: they only
   /// decide where to split.
   double round_epsilon_factor = 4.0;

@@ -1,8 +1,10 @@
-// The a-posteriori element criterion (radiosity/element_marks.hpp): jumps across shared edges.
+// The a-posteriori element criterion (radiosity/element_marks.hpp): jumps across shared edges,
+// variation inside elements, and the penumbra marks of a solve's subdivision round.
 #include <gtest/gtest.h>
 
 #include "mesh/patch_mesh.hpp"
 #include "radiosity/element_marks.hpp"
+#include "solver_scenes.hpp"
 
 namespace relrad {
 namespace {
@@ -37,6 +39,68 @@ TEST(ElementMarks, ElementsBelowTheSmallestSizeStay) {
   const std::vector<double> b{0.0, 10.0, 0.0};
   EXPECT_EQ(mark_radiosity_jumps(m, b, 1.0, 1.5), (std::vector<unsigned char>{0, 0, 0}));
   EXPECT_EQ(mark_radiosity_jumps(m, b, 1.0, 1.4), (std::vector<unsigned char>{1, 1, 0}));
+}
+
+TEST(ElementMarks, VariationInsideIsTheLargerOfFalloffAndPenumbraTimesReflectance) {
+  const PatchMesh m = mesh();  // bounding-box diagonals sqrt(2) m each
+  const std::vector<double> gradient{1.0, 1.0, 0.0}, penumbra{0.0, 3.0, 2.0}, rho{0.5, 0.5, 0.25};
+  const std::vector<double> both = variation_across(m, gradient, penumbra, rho);
+  ASSERT_EQ(both.size(), 3u);
+  EXPECT_NEAR(both[0], 0.5 * std::sqrt(2.0), 1e-12) << "the falloff over the diagonal";
+  EXPECT_NEAR(both[1], 0.5 * 3.0, 1e-12) << "the penumbra, larger here";
+  EXPECT_NEAR(both[2], 0.25 * 2.0, 1e-12);
+  EXPECT_NEAR(variation_across(m, {}, penumbra, rho)[0], 0.0, 1e-12);
+  EXPECT_NEAR(variation_across(m, gradient, {}, rho)[1], 0.5 * std::sqrt(2.0), 1e-12);
+  EXPECT_TRUE(variation_across(m, {}, {}, rho).empty());
+}
+
+// A 1 m floor of two triangles split along x = z, half in the shadow of a plate 2 cm above it
+// that covers x + z < 1, under a 1 m lamp 1 m up. The x <-> z mirror maps each triangle onto
+// the other and keeps the shadow, so both are half lit and their values agree: no jump shows
+// the shadow edge that crosses both. Neither neighbours nor the kernel's falloff (off here)
+// see it; the floor's partly visible links to the lamp do.
+Scene half_shadowed_floor() {
+  using V = Eigen::Vector3d;
+  TriMesh floor, plate;
+  const auto a = floor.add_vertex({0, 0, 0}), b = floor.add_vertex({1, 0, 0}),
+             c = floor.add_vertex({1, 0, 1}), d = floor.add_vertex({0, 0, 1});
+  floor.add_face(a, c, b);  // facing +y
+  floor.add_face(a, d, c);
+  const double h = 0.02;
+  plate.add_face(plate.add_vertex({-1, h, -1}), plate.add_vertex({-1, h, 2}),
+                 plate.add_vertex({2, h, -1}));  // facing +y, its hypotenuse on x + z = 1
+  std::vector<Surface> surfaces;
+  surfaces.push_back(test::surface(floor, 0, 0.0, "floor"));
+  surfaces.push_back(test::surface(plate, 0, 0.0, "plate"));
+  surfaces.push_back(test::surface(make_rectangle(V(0, 1, 0), V(1, 0, 0), V(0, 0, 1)), 1, 0.0, "lamp"));
+  return test::make_scene(std::move(surfaces), {test::material(0.5), test::material(0.0, 10.0)});
+}
+
+int faces_of(const Solution& s, int surface) {
+  int n = 0;
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f) n += s.scene.mesh.surface(f) == surface;
+  return n;
+}
+
+TEST(ElementMarks, AShadowEdgeThatNoNeighbourShowsSplitsThePenumbra) {
+  SolverOptions options;
+  options.threads = 2;
+  options.refine_rounds = 1;
+  options.gradient_marks = false;
+  // 256 rays per link: each floor triangle's half visibility to 3% (binomial), so that the two
+  // values (about 150 W m^-2; the lamp 955 W m^-2) differ by well under the jump threshold:
+  // 0.15 x the scene's mean radiosity (955 W over 6.5 m^2 at mean reflectance 0.42: 253 W
+  // m^-2), 38 W m^-2. The penumbra, reflected, is about 0.5 x 0.2 x 955 = 95 W m^-2, over it.
+  options.shadow_rays = 256;
+  options.element_epsilon = 0.15;
+  const Scene scene = half_shadowed_floor();
+  const Solution with = solve_radiosity(scene, options);
+  options.penumbra_marks = false;
+  const Solution without = solve_radiosity(scene, options);
+  EXPECT_EQ(faces_of(without, 0), 2) << "no jump between the two halves-lit triangles";
+  EXPECT_GE(faces_of(with, 0), 8) << "both floor triangles split";
+  EXPECT_EQ(faces_of(with, 1), 1) << "the plate sees the whole lamp";
+  EXPECT_EQ(faces_of(with, 2), 2) << "the lamp reflects nothing";
 }
 
 }  // namespace
