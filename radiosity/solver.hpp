@@ -102,8 +102,9 @@ struct SolverOptions {
   /// round's element and vertex counts: the io layer's memory guard (it throws to stop).
   std::function<void(int elements, int vertices)> before_round;
   /// Called from the calling thread while links are refined, with the node pairs held so far
-  /// (LinkOptions::check_links): the memory guard's measured link count (it throws to stop).
-  std::function<void(long long links)> check_links;
+  /// (LinkOptions::check_links; each pair makes two links): the memory guard's measured count
+  /// (it throws to stop).
+  std::function<void(long long pairs)> check_links;
   /// Called from the calling thread with a phase name and the fraction done in [0, 1].
   std::function<void(const char* phase, double fraction)> progress;
 };

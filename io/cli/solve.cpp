@@ -102,7 +102,8 @@ int run_solve(const SolveArgs& args) {
   // "solver" settings are known only once it is read.
   limits.before_meshing = [&args](double patches, int bins) {
     std::vector<MemoryItem> items = meshing_memory(patches);
-    for (MemoryItem& item : solve_memory(patches, 0.6 * patches, bins, args.solver.refine_epsilon))
+    for (MemoryItem& item : solve_memory(patches, 0.6 * patches, bins,
+                                         expected_links(patches, args.solver.refine_epsilon)))
       items.push_back(std::move(item));
     check_memory("solving " + args.scene.string(), items);
   };
@@ -127,24 +128,25 @@ int run_solve(const SolveArgs& args) {
   }
   check_memory("solving " + args.scene.string(),
                solve_memory(scene.mesh.face_count(), scene.mesh.vertex_count(), scene.grid.bins(),
-                            options.refine_epsilon));
+                            expected_links(scene.mesh.face_count(), options.refine_epsilon)));
   // Subdivision rounds are checked as they come, with the elements they will have: a bound
   // made up front (4x a round) would refuse solves that fit, as most rounds grow far less.
   const int bins = scene.grid.bins();
   options.before_round = [&args, bins, epsilon = options.refine_epsilon](int elements, int vertices) {
-    std::vector<MemoryItem> items = solve_memory(elements, vertices, bins, epsilon);
+    std::vector<MemoryItem> items =
+        solve_memory(elements, vertices, bins, expected_links(elements, epsilon));
     for (MemoryItem& item : items) item.setting = "--refine-rounds or --max-elements (or raise --refine-jump)";
     check_memory("subdivision round of " + args.scene.string() + " (" +
                      std::to_string(elements) + " elements)",
                  items);
   };
-  // The up-front estimate assumes links per element (solve_memory); furniture-heavy scenes make
-  // several times more. The refinement reports the pairs it holds as it grows, and the guard
+  // The up-front estimate assumes links per element (expected_links); a room of furniture may
+  // make more. The refinement reports the pairs it holds as it grows, and the guard
   // stops it, before the links are allocated, once they would not fit beside what the process
   // already holds (its resident memory is subtracted from what is available).
-  options.check_links = [&args](long long links) {
-    check_memory("solving " + args.scene.string() + " (" + std::to_string(links) + " links so far)",
-                 {link_memory(static_cast<double>(links))});
+  options.check_links = [&args](long long pairs) {  // two links per node pair
+    check_memory("solving " + args.scene.string() + " (" + std::to_string(2 * pairs) + " links so far)",
+                 {link_memory(2.0 * static_cast<double>(pairs))});
   };
   options.progress = [&progress](const char* phase, double fraction) {
     progress.update(phase, fraction);

@@ -115,30 +115,35 @@ void check_memory(const std::string& task, const std::vector<MemoryItem>& items)
                       (settings.empty() ? "" : " lower " + settings) + parts);
 }
 
-std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins,
-                                     double refine_epsilon) {
-  // Measured (tests/bench/bench_memory): the solver's radiosity, gathered, emitted and
-  // reflected rows, the solution's copies, the cluster nodes' rows and the VTK arrays written
-  // come to 27-32 bytes per patch and bin at 64-1024 bins and 43-50 at 4096 (1k-10k patches),
-  // vertices included; 11 floats per patch and 2 per vertex (0.6 per patch) make 49 bytes.
-  const double per_patch_bin = 11.0 * 4.0;
-  // Links: 215-246 per patch in the Cornell box at the default threshold 0.005 (1k-4k
-  // patches), i.e. about 1.25 / threshold; 40 bytes each (two indices, a form factor, flags
-  // and the vector slack).
-  const double links_per_patch = 1.25 / std::max(refine_epsilon, 1e-6);
-  return {
-      {"radiosity arrays (patches x bins x 11 floats)", patches * bins * per_patch_bin,
-       "meshing.patch_count or wavelengths.bins"},
-      {"vertex reconstruction (vertices x bins x 2 floats)", vertices * bins * 8.0,
-       "meshing.patch_count or wavelengths.bins"},
-      {"form-factor links (about " + std::to_string(static_cast<long long>(links_per_patch)) +
-           " per patch, 40 bytes each)",
-       patches * links_per_patch * 40.0, "meshing.patch_count"},
+double expected_links(double patches, double refine_epsilon) {
+  return patches * 1.25 / std::max(refine_epsilon, 1e-6);
+}
+
+std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins, double links) {
+  const std::string grid = "meshing.patch_count or wavelengths.bins";
+  const double per_patch = patches > 0 ? links / patches : 0.0;
+  std::vector<MemoryItem> solving{
+      {"form-factor links (about " + std::to_string(std::llround(per_patch)) + " per patch, " +
+           std::to_string(std::llround(bytes_per_link)) + " bytes each)",
+       links * bytes_per_link, "meshing.patch_count"},
+      {"solver rows (patches x bins x 4 floats)", patches * bins * 16.0, grid},
+      {"shadow-ray batches", 16.0 * 1024 * 1024, ""},
   };
+  std::vector<MemoryItem> writing{
+      {"solution arrays (patches x bins x 11 floats)", patches * bins * 44.0, grid},
+      {"vertex reconstruction (vertices x bins x 2 floats)", vertices * bins * 8.0, grid},
+  };
+  auto sum = [](const std::vector<MemoryItem>& items) {
+    double total = 0.0;
+    for (const MemoryItem& item : items) total += item.bytes;
+    return total;
+  };
+  return sum(solving) >= sum(writing) ? solving : writing;
 }
 
 MemoryItem link_memory(double links) {
-  return {"form-factor links (40 bytes each)", links * 40.0,
+  return {"form-factor links (" + std::to_string(std::llround(bytes_per_link)) + " bytes each)",
+          links * bytes_per_link,
           "meshing.patch_count or --refine-rounds, or raise --link-threshold,"};
 }
 

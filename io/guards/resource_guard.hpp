@@ -37,15 +37,29 @@ std::optional<double> available_memory_bytes();
 /// available and the settings to lower. Does nothing when the available memory is unknown.
 void check_memory(const std::string& task, const std::vector<MemoryItem>& items);
 
-/// The arrays of a radiosity solve and its solution file: per patch and bin 11 floats (the
-/// solver's rows, the solution's copies, cluster nodes, VTK arrays; measured by
-/// tests/bench/bench_memory), per vertex and bin 2 floats, and the links (about
-/// 1.25 / refine_epsilon per patch, as measured in the Cornell box; 40 bytes each).
-std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins,
-                                     double refine_epsilon);
+/// Links a solve is expected to make before any is built: 1.25 / refine_epsilon per patch (250
+/// at the default 0.005), as in the Cornell box (150-250). A room of furniture makes about as
+/// many at 0.005 (230 in the classroom) but falls off more slowly (125 at 0.02, against 62):
+/// an up-front figure, for refusing a run that cannot fit before meshing and refining; the
+/// refinement then checks the links it actually holds (link_memory).
+double expected_links(double patches, double refine_epsilon);
 
-/// Links being refined: links x 40 bytes (as solve_memory counts them), the setting to change
-/// named.
+/// Bytes per link while the links are built and iterated: the link arrays (source, form
+/// factor, direction, visible fraction, class shares), the half-links and their index while
+/// the arrays are sorted, the node pairs and the pair cache of the pass before (fitted with the
+/// other constants below to the peaks tests/bench/bench_memory measures).
+inline constexpr double bytes_per_link = 75.0;
+
+/// A radiosity solve with `links` links and its solution file, as the larger of its two phases
+/// (what one holds is freed before the other peaks): the solve (links, bytes_per_link each;
+/// the solver's rows, 4 floats per patch and bin; the shadow-ray batches, 16 MB) and the
+/// writing (the solution's and the VTK arrays: 11 floats per patch and bin, 2 per vertex and
+/// bin). Within 5-20% above the peaks bench_memory measures (Cornell box at 1k-10k patches and
+/// 64-4096 bins, the classroom at two link thresholds), the process's baseline and the
+/// meshing's memory (meshing_memory) counted apart.
+std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins, double links);
+
+/// `links` links being refined (bytes_per_link each), the setting to change named.
 MemoryItem link_memory(double links);
 
 /// Bytes per patch that meshing needs at its peak (CGAL's remeshing, the patch mesh and its

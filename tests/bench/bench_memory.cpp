@@ -2,7 +2,9 @@
 // runs: solve (Cornell box at several patch and bin counts), view (sizes, spectral channels)
 // and fly. Each run is a child process; its peak is getrusage(RUSAGE_CHILDREN)'s ru_maxrss via
 // wait4. The estimate is what the guard adds to the process's baseline, the baseline being the
-// peak of a solve of a 12-patch scene. Prints estimate, peak, ratio and the links per element.
+// peak of a solve of a 12-patch scene. Prints estimate, peak, ratio and the links per element;
+// a solve has two estimates: up front (expected_links, before any link exists) and with the
+// links it made (what the guard checks while the refinement holds them).
 // The 10k x 4096 solve needs about 2.3 GB and a few minutes; then the classroom example at two
 // link thresholds (the room of issue 12's memory target).
 // Run by hand: bench_memory [path/to/relrad] (default: the build's relrad next to this program).
@@ -77,6 +79,22 @@ void print(const char* what, double estimate_mb, double baseline_mb, double peak
               what, estimate_mb, baseline_mb, total, peak_mb, total / peak_mb);
 }
 
+/// A solve's two estimates against its peak: up front (expected_links, before meshing: what
+/// refuses a hopeless run at once) and with the links the solve made (what the guard checks
+/// as the refinement holds them).
+void print_solve(const char* what, double elements, double bins, double links,
+                 double up_front_links, double baseline_mb, double peak_mb) {
+  auto estimate = [&](double l) {
+    auto items = relrad::meshing_memory(elements);
+    for (auto& item : relrad::solve_memory(elements, 0.6 * elements, bins, l)) items.push_back(item);
+    return total_mb(items) + baseline_mb;
+  };
+  const double before = estimate(up_front_links), after = estimate(links);
+  std::printf("%-44s peak %7.1f MB  up front %7.1f MB (ratio %.2f)  with its %.2f M links %7.1f MB "
+              "(ratio %.2f)\n",
+              what, peak_mb, before, before / peak_mb, links / 1e6, after, after / peak_mb);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,26 +114,26 @@ int main(int argc, char** argv) {
     const Run r = run(relrad, "solve " + scene.string() + " -o " + out.string(), dir / "log");
     const double elements = number_after(r.output, "solved ");
     const double links = number_after(r.output, "links ");
-    auto items = relrad::meshing_memory(patches);
-    for (auto& item : relrad::solve_memory(patches, 0.6 * patches, bins, eps)) items.push_back(item);
     char what[96];
     std::snprintf(what, sizeof what, "solve %d patches x %d bins (%.0f links/el.)", patches, bins,
                   links / elements);
-    print(what, total_mb(items), baseline, r.peak_mb);
+    print_solve(what, elements, bins, links, relrad::expected_links(patches, eps), baseline, r.peak_mb);
     if (patches == 1000 && bins == 64) solution = out;
   }
   // The room: the classroom example (patch_count 20000, 32 bins) at two link thresholds.
   const std::string room = std::string(RELRAD_SOURCE_DIR) + "/examples/classroom/classroom.json";
   for (const double threshold : {0.005, 0.02}) {
-    std::string arguments = "solve -q " + room;
+    std::string arguments = "solve " + room;
     arguments += " --link-threshold " + std::to_string(threshold);
     arguments += " -o " + (dir / "room.vtp").string();
     const Run r = run(relrad, arguments, dir / "log");
-    auto items = relrad::meshing_memory(20000);
-    for (auto& item : relrad::solve_memory(20000, 0.6 * 20000, 32, threshold)) items.push_back(item);
+    const double elements = number_after(r.output, "solved ");
+    const double links = number_after(r.output, "links ");
     char what[96];
-    std::snprintf(what, sizeof what, "solve classroom, link threshold %g", threshold);
-    print(what, total_mb(items), baseline, r.peak_mb);
+    std::snprintf(what, sizeof what, "solve classroom, link threshold %g (%.0f links/el.)", threshold,
+                  links / elements);
+    print_solve(what, elements, 32, links, relrad::expected_links(20000, threshold), baseline,
+                r.peak_mb);
   }
   std::string wavelengths = "400";
   for (int nm = 405; nm <= 715; nm += 5) wavelengths += "," + std::to_string(nm);

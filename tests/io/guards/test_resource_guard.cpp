@@ -39,27 +39,30 @@ TEST(ResourceGuard, AvailableMemoryHonoursTheEnvironmentCap) {
 TEST(ResourceGuard, SolveEstimateScalesWithPatchesAndBins) {
   auto total = [](double patches, double bins) {
     double sum = 0;
-    for (const MemoryItem& m : solve_memory(patches, patches / 2, bins, 0.005)) sum += m.bytes;
+    for (const MemoryItem& m : solve_memory(patches, patches / 2, bins, expected_links(patches, 0.005)))
+      sum += m.bytes;
     return sum;
   };
   // At least the 4-byte radiosity per patch and bin the solution file alone holds.
   EXPECT_GE(total(10000, 64), 10000.0 * 64 * 4);
   EXPECT_GT(total(20000, 64), 1.9 * total(10000, 64));
   EXPECT_GT(total(10000, 128), total(10000, 64));
+  EXPECT_DOUBLE_EQ(expected_links(1000, 0.005), 250000.0) << "1.25 / threshold per patch";
+  EXPECT_DOUBLE_EQ(expected_links(1000, 0.02), 62500.0);
 }
 
 TEST(ResourceGuard, RefusalNamesTheTaskTheSizesAndTheSettings) {
   const MemoryLimit limit(60);  // MB above the process's resident memory
   try {
-    check_memory("solving x.json", solve_memory(10000, 5000, 64, 0.005));  // 136 MB
+    check_memory("solving x.json", solve_memory(10000, 5000, 64, expected_links(10000, 0.005)));  // 213 MB
     FAIL() << "not refused";
   } catch (const ResourceError& e) {
     const std::string m = e.what();
     for (const char* part : {"solving x.json", "would need about", "MB of memory", "MB is available",
-                             "meshing.patch_count", "wavelengths.bins", "radiosity arrays"})
+                             "meshing.patch_count", "wavelengths.bins", "form-factor links"})
       EXPECT_NE(m.find(part), std::string::npos) << part << "\n" << m;
   }
-  EXPECT_NO_THROW(check_memory("small", solve_memory(10, 5, 4, 0.005)));
+  EXPECT_NO_THROW(check_memory("small", solve_memory(10, 5, 4, expected_links(10, 0.005))));
   EXPECT_THROW(check_memory("image", image_memory(32768, 32768, 0)), ResourceError);
 }
 
