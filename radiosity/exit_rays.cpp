@@ -18,10 +18,12 @@ namespace relrad {
 // Lamps get more rays than the rest: 16 rays on the Cornell lamp's 70 patches gave an escaped
 // fraction of 0.203 instead of 0.187, a 2 % energy error.
 Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                     std::span<const double> power, std::uint64_t seed, int max_rays) {
+                     std::span<const double> power, std::uint64_t seed, int max_rays,
+                     double near_m) {
   const double total = std::max(std::accumulate(power.begin(), power.end(), 0.0), 1e-300);
   const double budget = static_cast<double>(std::max(rays, 1)) * mesh.face_count();
   Exits out{std::vector<double>(mesh.face_count(), 0.0),
+            std::vector<double>(mesh.face_count(), 0.0),
             std::vector<double>(mesh.face_count(), 0.0)};
   tbb::parallel_for(0, mesh.face_count(), [&](int i) {
     const double want = std::clamp(budget * power[i] / total, static_cast<double>(rays),
@@ -46,13 +48,15 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
     }
     std::vector<Hit> hit(batch.size());
     engine.closest_hit(batch, hit);
-    int escaped = 0, back = 0;
+    int escaped = 0, back = 0, near = 0;
     for (std::size_t k = 0; k < batch.size(); ++k) {
       if (hit[k].face < 0) ++escaped;
       else if (mesh.normal(hit[k].face).dot(batch[k].direction.cast<double>()) > 0.0) ++back;
+      else if (hit[k].t < near_m) ++near;  // unit directions: t in m
     }
     out.escape[i] = static_cast<double>(escaped) / batch.size();
     out.back[i] = static_cast<double>(back) / batch.size();
+    out.near[i] = static_cast<double>(near) / batch.size();
   });
   return out;
 }
@@ -60,11 +64,11 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
 /// Per element, the part of its cosine-weighted hemisphere that does not end on the back of a
 /// one-sided surface, from `rays` stratified rays (LinkTransport's open_fraction).
 std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                                   std::uint64_t seed) {
+                                   std::uint64_t seed, double covered_m) {
   const std::vector<double> uniform(mesh.face_count(), 1.0);
-  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x09e4ULL, rays);
+  const Exits exits = exit_fractions(mesh, engine, rays, uniform, seed ^ 0x09e4ULL, rays, covered_m);
   std::vector<double> out(mesh.face_count());
-  for (int i = 0; i < mesh.face_count(); ++i) out[i] = 1.0 - exits.back[i];
+  for (int i = 0; i < mesh.face_count(); ++i) out[i] = 1.0 - exits.back[i] - exits.near[i];
   return out;
 }
 

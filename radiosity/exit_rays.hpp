@@ -13,9 +13,10 @@ class RayEngine;
 
 /// Per patch, the fractions of its cosine-weighted hemisphere (stratified rays) that escape the
 /// scene and that end on the back side of a one-sided surface (a lamp's back, seen from the
-/// ceiling): no link carries that power, the back side absorbs it.
+/// ceiling): no link carries that power, the back side absorbs it. near: the fraction that
+/// ends on a front side closer than exit_fractions' near_m (a rail 1 mm above a sill).
 struct Exits {
-  std::vector<double> escape, back;
+  std::vector<double> escape, back, near;
 };
 
 /// Exits of every patch from at least `rays` cosine rays; patches carrying a large share of the
@@ -23,10 +24,15 @@ struct Exits {
 /// max_rays, so that the escaped-power figure is not dominated by the sampling noise of a few
 /// lamp patches. Deterministic: stratified rays from (seed, patch, ray).
 Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                     std::span<const double> power, std::uint64_t seed, int max_rays = 4096);
+                     std::span<const double> power, std::uint64_t seed, int max_rays = 4096,
+                     double near_m = 0.0);
 
-/// Per element, the part of its cosine-weighted hemisphere that does not end on a back side.
+/// Per element, the part of its cosine-weighted hemisphere that ends neither on a back side nor
+/// on anything closer than covered_m (m): what a cluster link's light, from a source farther
+/// off than that, can reach. An element under a frame's rail 1 mm above it, or under a sheet
+/// pinned to a board, is covered; one beside a wall is not (only its rays nearly along the
+/// floor end that close).
 std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                                   std::uint64_t seed);
+                                   std::uint64_t seed, double covered_m = 0.0);
 
 }  // namespace relrad

@@ -45,6 +45,11 @@ struct LinkOptions {
   bool variation_weighted = false;
   /// Mean radiosity of the scene, W m^-2 (the scale the error is relative to).
   double b_reference = 1.0;
+  /// Receiver area scale (m^2; 0: off): a receiver smaller than this takes its light through
+  /// coarser links, its error estimate weighted by sqrt(area / receiver_area_m2) (at most 1):
+  /// what its error adds to an area-weighted L2 error. Subdivided elements and small parts then
+  /// no longer take as many links as a patch of the mean size.
+  double receiver_area_m2 = 0.0;
   /// First pass: a node's radiosity estimate is its largest emission plus b_ambient (W m^-2).
   double b_ambient = 0.0;
   /// BF re-refinement: per node, the largest radiosity of a patch inside from an earlier solve

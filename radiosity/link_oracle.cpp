@@ -73,6 +73,11 @@ double LinkOracle::estimate(int n) const {
   return m_tree.node(n).max_emission + m_opt.b_ambient;
 }
 
+double LinkOracle::area_weight(const ClusterNode& receiver) const {
+  if (!(m_opt.receiver_area_m2 > 0.0) || receiver.area >= m_opt.receiver_area_m2) return 1.0;
+  return std::sqrt(receiver.area / m_opt.receiver_area_m2);
+}
+
 double LinkOracle::form_factor_bound(const ClusterNode& x, const ClusterNode& y) {
   const Eigen::Vector3d to = y.center - x.center;
   const double d = to.norm();
@@ -129,8 +134,10 @@ double LinkOracle::error(const ClusterNode& a, int ia, const ClusterNode& b, int
   // nodes, about 2 (r_a + r_b) / d for the 1 / d^2 falloff (Holzschuch-Sillion style).
   const double variation =
       m_opt.variation_weighted ? std::min(1.0, 2.0 * (a.radius + b.radius) / d) : 1.0;
-  const double err_a = form_factor_bound(a, b) * estimate(ib) * a.max_reflectance * variation;
-  const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation;
+  const double err_a = form_factor_bound(a, b) * estimate(ib) * a.max_reflectance * variation *
+                       area_weight(a);
+  const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation *
+                       area_weight(b);
   return std::max(err_a, err_b);
 }
 

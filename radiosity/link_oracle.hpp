@@ -44,6 +44,8 @@ class LinkOracle {
 
  private:
   double estimate(int n) const;
+  /// LinkOptions::receiver_area_m2's weight of a receiver's error, in (0, 1].
+  double area_weight(const ClusterNode& receiver) const;
   /// The pair's error estimate both ways, W m^-2 (see LinkOptions::epsilon).
   double error(const ClusterNode& a, int ia, const ClusterNode& b, int ib, double d) const;
   PairAction split_larger(const ClusterNode& a, const ClusterNode& b) const;

@@ -35,9 +35,10 @@ class LinkTransport {
   /// tree and links must outlive this object. width_nm: the bin widths, for the bin-summed
   /// irradiance whose gradient a linear push follows (gradient_push).
   /// open_fraction (per patch, or empty): the part of its hemisphere that does not see the
-  /// back of a one-sided surface; a node's irradiance then reaches its parts in proportion to
-  /// it (area-weighted, power kept), so that a patch covered by a lamp's or a box's back gets
-  /// none of its cluster's light while its open neighbours get it.
+  /// back of a one-sided surface nor anything within a covering gap (open_fractions); a node's
+  /// irradiance then reaches its parts in proportion to it (area-weighted, power kept), so that
+  /// a patch covered by a lamp's or a box's back, or by a rail 1 mm above it, gets none of its
+  /// cluster's light while its open neighbours get it.
   LinkTransport(const ClusterTree& tree, const LinkSet& links, std::span<const float> width_nm,
                 bool gradient_push, std::span<const double> open_fraction = {});
 

@@ -237,6 +237,13 @@ double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
   return binned.emitted_w / scene.mesh.total_area() / (1.0 - mean_reflectance(scene, binned));
 }
 
+/// Diagonal of the mesh's bounding box, m.
+double scene_diagonal(const PatchMesh& mesh) {
+  Eigen::AlignedBox3d box;
+  for (int v = 0; v < mesh.vertex_count(); ++v) box.extend(mesh.point(v));
+  return box.isEmpty() ? 0.0 : box.diagonal().norm();
+}
+
 /// What a round's last links tell about the variation inside each element (element_marks.hpp).
 struct RoundMarks {
   std::vector<double> gradient;  // per element: irradiance gradient, W m^-3 (or empty)
@@ -256,15 +263,22 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   const auto t_setup = Clock::now();
   const RayEngine engine(mesh);
   const std::vector<double> rho_max = max_reflectance(scene, binned);
+  // Covered: ends on anything within the meshing's overlay gap, 1e-3 of the scene's diagonal.
+  const double covered_m = 1e-3 * scene_diagonal(mesh);
   const std::vector<double> open = options.open_push_rays > 0
                                        ? open_fractions(mesh, engine, options.open_push_rays,
-                                                        options.seed)
+                                                        options.seed, covered_m)
                                        : std::vector<double>{};
   const ClusterTree tree(mesh, binned.emission_w_m2, rho_max, options.class_links);
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
   lo.b_reference = reference_radiosity(scene, binned);
   lo.b_ambient = lo.b_reference * mean_reflectance(scene, binned);
+  if (options.area_weighted_links) {
+    int patches = 0;
+    for (int f = 0; f < n; ++f) patches = std::max(patches, mesh.patch(f) + 1);
+    lo.receiver_area_m2 = patches > 0 ? mesh.total_area() / patches : 0.0;
+  }
   lo.shadow_rays = options.shadow_rays;
   lo.penumbra_rays = options.penumbra_rays;
   lo.kernel_weighted_visibility = options.kernel_weighted_visibility;
@@ -350,12 +364,6 @@ std::vector<double> effective_reflectance(const Scene& scene, const BinnedScene&
   return out;
 }
 
-/// Diagonal of the mesh's bounding box, m.
-double scene_diagonal(const PatchMesh& mesh) {
-  Eigen::AlignedBox3d box;
-  for (int v = 0; v < mesh.vertex_count(); ++v) box.extend(mesh.point(v));
-  return box.isEmpty() ? 0.0 : box.diagonal().norm();
-}
 
 /// Rows of m for the faces of a refined mesh: each child starts from its parent's value.
 RowMatrix take_rows(const RowMatrix& m, const std::vector<int>& parent) {

@@ -50,12 +50,18 @@ struct SolverOptions {
   /// (epsilon 0.02) it cut the links from 15.7 M to 2.5 M and the solve from 97 s to 10 s of
   /// CPU at the same error.
   bool class_links = true;
+  /// Weight a receiver's link error by sqrt(its area / the mean area of the meshing's patches)
+  /// when it is smaller (LinkOptions::receiver_area_m2): subdivided elements and small parts
+  /// take coarser links, as their error weighs less in the area-weighted error.
+  bool area_weighted_links = false;
   /// Visibility refinement threshold (LinkOptions::visibility_epsilon; 0 = off), relative to
   /// the mean radiosity like refine_epsilon.
   double visibility_epsilon = 0.0;
   /// Rays per element for its open fraction (LinkTransport): cluster irradiance reaches the
   /// parts of a cluster in proportion to the part of their hemisphere that is not covered by a
-  /// back side. 0: uniformly.
+  /// back side, nor closed by anything within 1e-3 of the scene's diagonal (the meshing's
+  /// overlay gap: a frame's rail 1 mm above the niche floor, a book beside another).
+  /// 0: uniformly.
   int open_push_rays = 16;
   /// Element subdivision: up to refine_rounds times, after a round's solve, every element
   /// whose radiosity jumps to a neighbour's by more than element_epsilon (radiosity/

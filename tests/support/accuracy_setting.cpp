@@ -118,6 +118,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::kernel_weighted_visibility),
       solver_key("gradient_marks", "0/1: also split elements by their links' irradiance gradient",
                  &SolverOptions::gradient_marks),
+      solver_key("area_links", "0/1: small receivers take coarser links (error x sqrt(area / mean patch area))",
+                 &SolverOptions::area_weighted_links),
       solver_key("penumbra_marks", "0/1: also split elements with partly visible links of their own",
                  &SolverOptions::penumbra_marks),
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",
