@@ -110,16 +110,23 @@ TEST(GridMesh, LeavesOtherShapesToCgal) {
   EXPECT_FALSE(grid_mesh(folded, 0.1, 1000000));
 }
 
-/// A 2 m floor (y = 0, facing up), an open-bottomed 0.4 m box standing on it, and a wall along
-/// the floor's side (not a contact: its foot is the floor's boundary).
-std::vector<TriMesh> room() {
-  TriMesh floor, box, wall;
-  add_quad(floor, {0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0});
-  const double x0 = 0.6, x1 = 1.0, z0 = 0.7, z1 = 1.1, h = 0.4;
+/// The four sides (facing out) of a box over [x0, x1] x [0, h] x [z0, z1]: no top, no bottom.
+TriMesh box_sides(double x0, double x1, double z0, double z1, double h) {
+  TriMesh box;
   add_quad(box, {x0, 0, z0}, {x1, 0, z0}, {x1, h, z0}, {x0, h, z0});
   add_quad(box, {x1, 0, z0}, {x1, 0, z1}, {x1, h, z1}, {x1, h, z0});
   add_quad(box, {x1, 0, z1}, {x0, 0, z1}, {x0, h, z1}, {x1, h, z1});
   add_quad(box, {x0, 0, z1}, {x0, 0, z0}, {x0, h, z0}, {x0, h, z1});
+  return box;
+}
+
+/// A 2 m floor (y = 0, facing up), an open-bottomed 0.4 m box standing on it, and a wall along
+/// the floor's side (not a contact: its foot is the floor's boundary).
+std::vector<TriMesh> room() {
+  TriMesh floor, wall;
+  add_quad(floor, {0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0});
+  const double x0 = 0.6, x1 = 1.0, z0 = 0.7, z1 = 1.1, h = 0.4;
+  TriMesh box = box_sides(x0, x1, z0, z1, h);
   add_quad(box, {x0, h, z0}, {x1, h, z0}, {x1, h, z1}, {x0, h, z1});
   add_quad(wall, {0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0});
   return {welded(floor), welded(box), welded(wall)};
@@ -251,13 +258,10 @@ TEST(ContactMesh, ALineRunningPastTheSurfaceIsKeptWhereItIsOnIt) {
   // A box standing on a 1 m floor and overhanging its edge x = 1 by 0.2 m (a sill reaching out
   // of its window niche along the reveal): its footprint's sides are cut at the edge, the side
   // beyond it is dropped, and no piece runs along the floor's boundary.
-  TriMesh floor, box;
+  TriMesh floor;
   add_quad(floor, {0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0});
-  const double x0 = 0.8, x1 = 1.2, z0 = 0.3, z1 = 0.6, h = 0.1;
-  add_quad(box, {x0, 0, z0}, {x1, 0, z0}, {x1, h, z0}, {x0, h, z0});
-  add_quad(box, {x1, 0, z0}, {x1, 0, z1}, {x1, h, z1}, {x1, h, z0});
-  add_quad(box, {x1, 0, z1}, {x0, 0, z1}, {x0, h, z1}, {x1, h, z1});
-  add_quad(box, {x0, 0, z1}, {x0, 0, z0}, {x0, h, z0}, {x0, h, z1});
+  const double x0 = 0.8, z0 = 0.3, z1 = 0.6;
+  const TriMesh box = box_sides(x0, 1.2, z0, z1, 0.1);
   const std::vector<Segment> lines = contact_segments({welded(floor), welded(box)}, 0, 1e-6);
   ASSERT_EQ(lines.size(), 3u);
   double length = 0.0;
