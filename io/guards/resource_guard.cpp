@@ -116,7 +116,7 @@ void check_memory(const std::string& task, const std::vector<MemoryItem>& items)
 }
 
 double expected_links(double patches, double refine_epsilon) {
-  return patches * 1.25 / std::max(refine_epsilon, 1e-6);
+  return patches * 250.0 * std::sqrt(0.005 / std::max(refine_epsilon, 1e-6));
 }
 
 std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins, double links) {

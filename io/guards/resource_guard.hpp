@@ -37,11 +37,12 @@ std::optional<double> available_memory_bytes();
 /// available and the settings to lower. Does nothing when the available memory is unknown.
 void check_memory(const std::string& task, const std::vector<MemoryItem>& items);
 
-/// Links a solve is expected to make before any is built: 1.25 / refine_epsilon per patch (250
-/// at the default 0.005), as in the Cornell box (150-250). A room of furniture makes about as
-/// many at 0.005 (230 in the classroom) but falls off more slowly (125 at 0.02, against 62):
-/// an up-front figure, for refusing a run that cannot fit before meshing and refining; the
-/// refinement then checks the links it actually holds (link_memory).
+/// Links a solve is expected to make before any is built: 250 sqrt(0.005 / refine_epsilon) per
+/// patch (250 at the default 0.005). Measured: the classroom 227 at 0.005 and 126 at 0.02 (a
+/// fourfold threshold halves them, not quarters), the Cornell box 150-160 at 0.005, 100 at 0.01
+/// and 68 at 0.04 with subdivision rounds. An up-front figure, for refusing a run that cannot
+/// fit before meshing and refining; the refinement then checks the links it actually holds
+/// (link_memory).
 double expected_links(double patches, double refine_epsilon);
 
 /// Bytes per link while the links are built and iterated: the link arrays (source, form

@@ -47,8 +47,8 @@ TEST(ResourceGuard, SolveEstimateScalesWithPatchesAndBins) {
   EXPECT_GE(total(10000, 64), 10000.0 * 64 * 4);
   EXPECT_GT(total(20000, 64), 1.9 * total(10000, 64));
   EXPECT_GT(total(10000, 128), total(10000, 64));
-  EXPECT_DOUBLE_EQ(expected_links(1000, 0.005), 250000.0) << "1.25 / threshold per patch";
-  EXPECT_DOUBLE_EQ(expected_links(1000, 0.02), 62500.0);
+  EXPECT_DOUBLE_EQ(expected_links(1000, 0.005), 250000.0) << "250 per patch at the default";
+  EXPECT_DOUBLE_EQ(expected_links(1000, 0.02), 125000.0) << "half as many at 4x the threshold";
 }
 
 TEST(ResourceGuard, RefusalNamesTheTaskTheSizesAndTheSettings) {
