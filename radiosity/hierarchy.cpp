@@ -18,6 +18,7 @@
 #include "radiosity/cluster_tree.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/link_oracle.hpp"
+#include "radiosity/link_sampler.hpp"
 #include "radiosity/pair_refinement.hpp"
 
 namespace relrad {
@@ -25,149 +26,11 @@ namespace relrad {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using link_build::Candidate;
+using link_build::pair_key;
+using link_build::Sampler;
+using link_build::Weights;
 
-// A linked pair waiting for its rays: F_ab = A_b sum_r g_r v_r and F_ba = A_a sum_r g_r v_r
-// over its rays [first, first + count), v_r = 1 for an unoccluded ray.
-struct Candidate {
-  int a, b;
-  long long first = 0;
-  int count = 0;
-  double cached = -1.0;  // the pair's t from LinkOptions::reuse, or -1
-  unsigned char cached_visible = 255;  // its LinkSet::visible from the reuse
-  // Leaf pairs: the unoccluded form factor over the source's area (m^-2), from the first
-  // sampling, for the penumbra's extra rays; -1 for cluster pairs and before sampling.
-  double unoccluded = -1.0;
-};
-
-// Per ray (or per pair, summed): the transport weights of the two directions, a from b and b
-// from a. Equal unless LinkOptions::patch_radiosity weights each end's samples (Sampler).
-struct Weights {
-  double ab = 0.0, ba = 0.0;
-};
-
-std::uint64_t pair_key(int a, int b) {
-  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 |
-         static_cast<std::uint32_t>(b);
-}
-
-Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
-  Ray r;
-  r.origin = p.cast<float>();
-  r.direction = (q - p).cast<float>();
-  r.t_near = 1e-4f;  // of the segment length: end points sit on the two patches
-  r.t_far = 1.0f - 1e-4f;
-  r.ignore0 = i;
-  r.ignore1 = j;
-  return r;
-}
-
-class Sampler {
- public:
-  Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
-      : m_mesh(mesh), m_tree(tree), m_opt(options) {}
-
-  /// k_total rays of pair c into rays[0, k_total) with weights g (m^-2 per ray, see
-  /// Candidate, each 1 / k_total of the pair's estimate); c.count = rays written. pass 0 is the
-  /// link's first sampling; pass 1 its penumbra rays, from another stream, reusing
-  /// c.unoccluded.
-  void sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass = 0) const {
-    const ClusterNode& a = m_tree.node(c.a);
-    const ClusterNode& b = m_tree.node(c.b);
-    k_total = std::max(1, k_total);
-    // One mix per number from a per-pair stream key: a pure function of (seed, a, b, k, d).
-    std::uint64_t stream = mix64(mix64(mix64(m_opt.seed) ^ c.a) ^ c.b);
-    if (pass > 0) stream = mix64(stream ^ 0x70656e756d627261ull);  // "penumbra"
-    const auto u = [&](int k, int d) {
-      return static_cast<double>(mix64(stream ^ (8 * k + d)) >> 11) * 0x1.0p-53;
-    };
-    const int shift = static_cast<int>(u(k_total, 0) * k_total);
-    // Unoccluded geometry: the contour form factor for two patches; for clusters the unbiased
-    // point-pair estimate at the shadow rays' end points (a far-field estimate from the vector
-    // areas was tried: deterministic, but its O((r/d)^2) bias broke the 0.5 % furnace check).
-    double g_all = -1.0;
-    if (a.leaf() && b.leaf()) {
-      if (pass == 0 || c.unoccluded < 0.0) {
-        const bool a_recv = a.area < b.area || (a.area == b.area && a.patch < b.patch);
-        const int r = a_recv ? a.patch : b.patch, s = a_recv ? b.patch : a.patch;
-        const double f = patch_form_factor_unoccluded(
-            m_mesh, r, s, form_factor_quadrature_level(m_mesh, r, s));
-        c.unoccluded = f / m_mesh.area(s);
-      }
-      g_all = c.unoccluded / k_total;
-    }
-    if (g_all == 0.0) {
-      c.count = 0;
-      return;
-    }
-    int n = 0;
-    // A leaf's corners are fetched once for all its rays (a leaf samples only its patch).
-    const Corners leaf_a = a.leaf() ? corners(a.patch) : Corners{},
-                  leaf_b = b.leaf() ? corners(b.patch) : Corners{};
-    for (int k = 0; k < k_total; ++k) {
-      const int kb = (k + shift) % k_total;
-      const int i = a.leaf() ? a.patch : m_tree.sample_patch(c.a, (k + u(k, 0)) / k_total);
-      const int j = b.leaf() ? b.patch : m_tree.sample_patch(c.b, (kb + u(k, 1)) / k_total);
-      const Eigen::Vector3d p = a.leaf() ? sample_triangle_stratum(leaf_a[0], leaf_a[1],
-                                                                   leaf_a[2], k, u(k, 2), u(k, 3))
-                                         : point(i, u(k, 2), u(k, 3));
-      const Eigen::Vector3d q = b.leaf() ? sample_triangle_stratum(leaf_b[0], leaf_b[1],
-                                                                   leaf_b[2], kb, u(k, 4), u(k, 5))
-                                         : point(j, u(k, 4), u(k, 5));
-      double gk = g_all;
-      const Eigen::Vector3d w = q - p;
-      const double d2 = w.squaredNorm();
-      const double ci = m_mesh.normal(i).dot(w), cj = -m_mesh.normal(j).dot(w);
-      if (gk < 0.0) {
-        if (ci <= 0.0 || cj <= 0.0 || d2 <= 0.0) continue;
-        gk = ci * cj / (std::numbers::pi * d2 * d2 * k_total);
-      } else if (m_opt.kernel_weighted_visibility) {
-        // The ray's point-to-point kernel for now; normalised below.
-        gk = ci > 0.0 && cj > 0.0 && d2 > 0.0 ? ci * cj / (d2 * d2) : 0.0;
-      }
-      rays[n] = segment(p, q, i, j);
-      // a gathers b's radiosity through its node mean: weighting the sample at q by
-      // B(q) / mean B of b makes the link carry the radiosity-weighted transport (the cluster's
-      // bright parts where they are) instead of the mean radiosity times the mean geometry.
-      g[n++] = {gk * weight(c.b, j), gk * weight(c.a, i)};
-    }
-    c.count = n;
-    // Leaf pairs: the rays' visibility weighted by their kernels, times the exact unoccluded
-    // form factor. A plain mean weights the far parts of a large close source like its near
-    // parts: a window frame's side 1 mm from a 0.2 m pane element got 0.57-0.81 of its light
-    // (the pane's far part is hidden by the next bar, its near part is what lights the side).
-    if (g_all >= 0.0 && m_opt.kernel_weighted_visibility) {
-      double sum = 0.0;
-      for (int r = 0; r < n; ++r) sum += g[r].ab;
-      for (int r = 0; r < n; ++r) {
-        const double share = sum > 0.0 ? g[r].ab / sum : 1.0 / n;
-        g[r] = {g_all * k_total * share, g_all * k_total * share};
-      }
-    }
-  }
-
- private:
-  using Corners = std::array<Eigen::Vector3d, 3>;
-  Corners corners(int face) const {
-    const auto t = m_mesh.triangle(face);
-    return {m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2])};
-  }
-  // Uniform point of the patch.
-  Eigen::Vector3d point(int face, double u1, double u2) const {
-    const Corners v = corners(face);
-    return sample_triangle(v[0], v[1], v[2], u1, u2);
-  }
-
-  // B(patch) / mean B of the node, from an earlier solve; 1 without one or for a leaf.
-  double weight(int node, int patch) const {
-    if (m_opt.patch_radiosity.empty() || m_tree.node(node).leaf()) return 1.0;
-    const double mean = m_opt.node_mean_radiosity[node];
-    return mean > 0.0 ? m_opt.patch_radiosity[patch] / mean : 1.0;
-  }
-
-  const PatchMesh& m_mesh;
-  const ClusterTree& m_tree;
-  const LinkOptions& m_opt;
-};
 
 struct HalfLink {
   int receiver, source;

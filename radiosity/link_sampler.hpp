@@ -1,0 +1,84 @@
+// The sampling of a node pair's shadow rays and transport weights for the link build
+// (hierarchy.cpp). Internal to radiosity/.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "mesh/patch_mesh.hpp"
+#include "mesh/ray_engine.hpp"
+#include "radiosity/cluster_tree.hpp"
+#include "radiosity/form_factor.hpp"
+#include "radiosity/hierarchy.hpp"
+
+namespace relrad::link_build {
+
+// A linked pair waiting for its rays: F_ab = A_b sum_r g_r v_r and F_ba = A_a sum_r g_r v_r
+// over its rays [first, first + count), v_r = 1 for an unoccluded ray.
+struct Candidate {
+  int a, b;
+  long long first = 0;
+  int count = 0;
+  double cached = -1.0;  // the pair's t from LinkOptions::reuse, or -1
+  unsigned char cached_visible = 255;  // its LinkSet::visible from the reuse
+  // Leaf pairs: the unoccluded form factor over the source's area (m^-2), from the first
+  // sampling, for the penumbra's extra rays; -1 for cluster pairs and before sampling.
+  double unoccluded = -1.0;
+};
+
+// Per ray (or per pair, summed): the transport weights of the two directions, a from b and b
+// from a. Equal unless LinkOptions::patch_radiosity weights each end's samples (Sampler).
+struct Weights {
+  double ab = 0.0, ba = 0.0;
+};
+
+/// The key of node pair (a, b) in PairCache and LinkSet order: a in the high 32 bits.
+inline std::uint64_t pair_key(int a, int b) {
+  return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 |
+         static_cast<std::uint32_t>(b);
+}
+
+/// The shadow ray from p to q, points of patches i and j (never hit), t in (1e-4, 1 - 1e-4).
+Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j);
+
+/// Samples the shadow rays of a candidate pair: stratified point pairs from a per-pair random
+/// stream (deterministic for any thread count), with their transport weights.
+class Sampler {
+ public:
+  Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
+      : m_mesh(mesh), m_tree(tree), m_opt(options) {}
+
+  /// k_total rays of pair c into rays[0, k_total) with weights g (m^-2 per ray, see
+  /// Candidate, each 1 / k_total of the pair's estimate); c.count = rays written. pass 0 is the
+  /// link's first sampling; pass 1 its penumbra rays, from another stream, reusing
+  /// c.unoccluded.
+  void sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass = 0) const;
+
+ private:
+  using Corners = std::array<Eigen::Vector3d, 3>;
+  Corners corners(int face) const {
+    const auto t = m_mesh.triangle(face);
+    return {m_mesh.point(t[0]), m_mesh.point(t[1]), m_mesh.point(t[2])};
+  }
+  // Uniform point of the patch.
+  Eigen::Vector3d point(int face, double u1, double u2) const {
+    const Corners v = corners(face);
+    return sample_triangle(v[0], v[1], v[2], u1, u2);
+  }
+
+  // B(patch) / mean B of the node, from an earlier solve; 1 without one or for a leaf.
+  double weight(int node, int patch) const {
+    if (m_opt.patch_radiosity.empty() || m_tree.node(node).leaf()) return 1.0;
+    const double mean = m_opt.node_mean_radiosity[node];
+    return mean > 0.0 ? m_opt.patch_radiosity[patch] / mean : 1.0;
+  }
+
+  const PatchMesh& m_mesh;
+  const ClusterTree& m_tree;
+  const LinkOptions& m_opt;
+};
+
+}  // namespace relrad::link_build
