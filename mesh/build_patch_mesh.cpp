@@ -118,9 +118,10 @@ TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& 
 }
 
 /// Per surface, its contacts (contact_mesh.hpp) when options.contacts; the tolerance is 1e-5
-/// of the scene's bounding-box diagonal (0.01 mm in a 1 m box). Overlays count up to 1e-3 of
-/// it (1 mm), the solver's default smallest element: the penumbra of a gap that narrow is below
-/// what any element resolves, so the outline is a sharp shadow line.
+/// of the scene's bounding-box diagonal (0.01 mm in a 1 m box). Overlays count up to
+/// covering_gap_of_diagonal of it (1 mm), the solver's default smallest element: the penumbra
+/// of a gap that narrow is below what any element resolves, so the outline is a sharp shadow
+/// line.
 std::vector<SurfaceContacts> all_contacts(const std::vector<TriMesh>& clean,
                                           const MeshingOptions& options) {
   std::vector<SurfaceContacts> contacts(clean.size());
@@ -128,9 +129,10 @@ std::vector<SurfaceContacts> all_contacts(const std::vector<TriMesh>& clean,
   Eigen::AlignedBox3d box;
   for (const TriMesh& m : clean) box.extend(mesh_bounds(m));
   if (box.isEmpty()) return contacts;
-  const double tolerance = 1e-5 * box.diagonal().norm();
+  const double diagonal = box.diagonal().norm(), tolerance = 1e-5 * diagonal;
   tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {
-    contacts[s] = surface_contacts(clean, static_cast<int>(s), tolerance, 100.0 * tolerance);
+    contacts[s] = surface_contacts(clean, static_cast<int>(s), tolerance,
+                                   covering_gap_of_diagonal * diagonal);
   });
   return contacts;
 }

@@ -107,6 +107,12 @@ class PatchMesh {
 PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
                            const MeshingOptions& options = {});
 
+/// Faces within this fraction of the scene's bounding-box diagonal of a plane, and not on it
+/// (1 mm in a 1 m box), cover it: the meshing cuts their outline into the plane (a lamp panel
+/// under a ceiling, a sheet on a board; contact_mesh.hpp), and the solver's open fractions
+/// count a hemisphere closed that close (exit_rays.hpp).
+inline constexpr double covering_gap_of_diagonal = 1e-3;
+
 /// The edge length (m) that gives about patch_count near-equilateral triangles over total_area_m2.
 double edge_for_patch_count(double total_area_m2, int patch_count);
 

@@ -61,8 +61,8 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
   return out;
 }
 
-/// Per element, the part of its cosine-weighted hemisphere that does not end on the back of a
-/// one-sided surface, from `rays` stratified rays (LinkTransport's open_fraction).
+/// From `rays` stratified rays per element (LinkTransport's open_fraction): those ending on a
+/// back side or within covered_m are the closed part.
 std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
                                    std::uint64_t seed, double covered_m) {
   const std::vector<double> uniform(mesh.face_count(), 1.0);

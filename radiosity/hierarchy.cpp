@@ -65,7 +65,7 @@ struct Scratch {
   std::vector<float> pool;  // every linked pair's shares, appended block after block
   // Per linked pair (half-links 2p: a <- b and 2p + 1: b <- a), its shares' place in pool or -1.
   std::vector<long long> pair_pool;
-  std::vector<unsigned char> half_visible;  // per half-link: LinkSet::visible
+  std::vector<unsigned char> pair_visible;  // per linked pair: its links' LinkSet::visible
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
   std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
@@ -231,19 +231,19 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   });
   out.resize(base + count);
   scratch.pair_pool.resize((base + count) / 2, -1);
-  scratch.half_visible.resize(base + count, 255);
+  scratch.pair_visible.resize((base + count) / 2, 255);
   if (keep) cache.resize(cache_base + n);
   links.leaf_links += tbb::parallel_reduce(  // an integer sum: any order gives the same
       tbb::blocked_range<std::size_t>(0, n, 1024), 0LL,
       [&](const tbb::blocked_range<std::size_t>& r, long long leaves) {
         for (std::size_t c = r.begin(); c != r.end(); ++c) {
           const Weights t = scratch.t[c];
+          const unsigned char visible = visible_of(block[c], scratch.blocked[c]);
           // A pair split for its visibility is cached as unknown (-1), so that a later build
           // that links it again casts its rays again and splits it again.
           if (keep)
             cache[cache_base + c] = {pair_key(block[c].a, block[c].b),
-                                     scratch.resplit[c] ? -1.0 : t.ab,
-                                     visible_of(block[c], scratch.blocked[c])};
+                                     scratch.resplit[c] ? -1.0 : t.ab, visible};
           if (scratch.resplit[c] || (t.ab <= 0.0 && t.ba <= 0.0)) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
@@ -251,8 +251,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,
                                            static_cast<float>(a.area * t.ba)};
           scratch.pair_pool[(base + scratch.at[c]) / 2] = scratch.pool_at[c];
-          const unsigned char v = visible_of(block[c], scratch.blocked[c]);
-          scratch.half_visible[base + scratch.at[c]] = scratch.half_visible[base + scratch.at[c] + 1] = v;
+          scratch.pair_visible[(base + scratch.at[c]) / 2] = visible;
           leaves += a.leaf() && b.leaf() ? 2 : 0;
         }
         return leaves;
@@ -328,8 +327,8 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                                 (options.patch_radiosity.empty() ||
                                  (tree.node(p.a).leaf() && tree.node(p.b).leaf()));
                             const PairCache::Entry* e = reusable ? options.reuse->find(p.a, p.b) : nullptr;
-                            block[k - start] = {p.a, p.b, 0, 0, e ? e->value : -1.0};
-                            if (e && e->value >= 0.0) block[k - start].cached_visible = e->visible;
+                            block[k - start] = {p.a, p.b, 0, 0, e ? e->value : -1.0,
+                                                e ? e->visible : static_cast<unsigned char>(255)};
                           }
                         });
       finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
@@ -387,7 +386,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
       const long long at = cursor[half[k].receiver]++;
       links.source[at] = half[k].source;
       links.factor[at] = half[k].factor;
-      links.visible[at] = scratch.half_visible[k];
+      links.visible[at] = scratch.pair_visible[k / 2];
       half_of[at] = static_cast<long long>(k);
     }
   });

@@ -1,7 +1,6 @@
 #include "radiosity/solver.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -18,6 +17,7 @@
 
 #include <Eigen/Geometry>
 
+#include "mesh/patch_mesh.hpp"
 #include "mesh/ray_engine.hpp"
 #include "mesh/refine.hpp"
 #include "radiosity/cluster_tree.hpp"
@@ -263,8 +263,8 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   const auto t_setup = Clock::now();
   const RayEngine engine(mesh);
   const std::vector<double> rho_max = max_reflectance(scene, binned);
-  // Covered: ends on anything within the meshing's overlay gap, 1e-3 of the scene's diagonal.
-  const double covered_m = 1e-3 * scene_diagonal(mesh);
+  // Covered: closed within the gap at which the meshing counts a face as covering a plane.
+  const double covered_m = covering_gap_of_diagonal * scene_diagonal(mesh);
   const std::vector<double> open = options.open_push_rays > 0
                                        ? open_fractions(mesh, engine, options.open_push_rays,
                                                         options.seed, covered_m)
@@ -363,7 +363,6 @@ std::vector<double> effective_reflectance(const Scene& scene, const BinnedScene&
   }
   return out;
 }
-
 
 /// Rows of m for the faces of a refined mesh: each child starts from its parent's value.
 RowMatrix take_rows(const RowMatrix& m, const std::vector<int>& parent) {
