@@ -9,6 +9,7 @@
 #include "io/cli/cli.hpp"
 #include "io/diagnostics.hpp"
 #include "io/cli/progress.hpp"
+#include "io/guards/heap_reuse.hpp"
 #include "io/guards/resource_guard.hpp"
 #include "io/guards/run_files.hpp"
 #include "io/formats/scene/scene_reader.hpp"
@@ -88,6 +89,7 @@ std::vector<ProgressStep> solve_plan(const SolverOptions& o) {
 }
 
 int run_solve(const SolveArgs& args) {
+  keep_freed_heap_memory();
   // Every file known before any work: the scene's meshes and CSVs join as load_scene reads them,
   // before meshing, and are refused as the output there.
   RunFiles files;

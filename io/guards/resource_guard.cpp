@@ -127,7 +127,7 @@ std::vector<MemoryItem> solve_memory(double patches, double vertices, double bin
            std::to_string(std::llround(bytes_per_link)) + " bytes each)",
        links * bytes_per_link, "meshing.patch_count"},
       {"solver rows (patches x bins x 4 floats)", patches * bins * 16.0, grid},
-      {"shadow-ray batches", 16.0 * 1024 * 1024, ""},
+      {"shadow-ray batches and the freed scratch the heap keeps for reuse", 24.0 * 1024 * 1024, ""},
   };
   std::vector<MemoryItem> writing{
       {"solution arrays (patches x bins x 11 floats)", patches * bins * 44.0, grid},

@@ -53,9 +53,10 @@ inline constexpr double bytes_per_link = 75.0;
 
 /// A radiosity solve with `links` links and its solution file, as the larger of its two phases
 /// (what one holds is freed before the other peaks): the solve (links, bytes_per_link each;
-/// the solver's rows, 4 floats per patch and bin; the shadow-ray batches, 16 MB) and the
-/// writing (the solution's and the VTK arrays: 11 floats per patch and bin, 2 per vertex and
-/// bin). Within 5-20% above the peaks bench_memory measures (Cornell box at 1k-10k patches and
+/// the solver's rows, 4 floats per patch and bin; 24 MB for the shadow-ray batches and the
+/// freed scratch that keep_freed_heap_memory keeps, 5-7 MB of it) and the writing (the
+/// solution's and the VTK arrays: 11 floats per patch and bin, 2 per vertex and bin). Within
+/// 3-22% above the peaks bench_memory measures (Cornell box at 1k-10k patches and
 /// 64-4096 bins, the classroom at two link thresholds), the process's baseline and the
 /// meshing's memory (meshing_memory) counted apart.
 std::vector<MemoryItem> solve_memory(double patches, double vertices, double bins, double links);

@@ -22,6 +22,7 @@
 
 #include "accuracy_setting.hpp"
 #include "io/formats/scene/scene_reader.hpp"
+#include "io/guards/heap_reuse.hpp"
 #include "radiosity/solver.hpp"
 #include "reference_points.hpp"
 #include "view/scene_view.hpp"
@@ -217,6 +218,7 @@ int usage(int code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  relrad::keep_freed_heap_memory();  // as `relrad solve` does: the times are its times
   std::vector<std::string> positional;
   std::string one, points_out;
   bool child = false;

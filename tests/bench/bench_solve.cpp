@@ -28,6 +28,7 @@
 #include <tbb/parallel_for.h>
 
 #include "io/formats/scene/scene_reader.hpp"
+#include "io/guards/heap_reuse.hpp"
 #include "mesh/ray_engine.hpp"
 #include "radiosity/cie.hpp"
 #include "radiosity/solver.hpp"
@@ -150,6 +151,7 @@ void print_row(const Solution& s, int threads, const char* label) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  relrad::keep_freed_heap_memory();  // as `relrad solve` does: the times are its times
   const int max_patches = argc > 1 ? std::atoi(argv[1]) : 100000;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 0;
   const double epsilon = argc > 3 ? std::atof(argv[3]) : 0.0;

@@ -45,7 +45,10 @@ TEST(ResourceGuard, SolveEstimateScalesWithPatchesAndBins) {
   };
   // At least the 4-byte radiosity per patch and bin the solution file alone holds.
   EXPECT_GE(total(10000, 64), 10000.0 * 64 * 4);
-  EXPECT_GT(total(20000, 64), 1.9 * total(10000, 64));
+  // Linear in the patches (their links and rows) above a fixed part (the ray batches and the
+  // heap's kept scratch): the second 10k patches cost what the first did, at least their links.
+  EXPECT_NEAR(total(20000, 64) - total(10000, 64), total(10000, 64) - total(0, 64), 1.0);
+  EXPECT_GE(total(20000, 64) - total(10000, 64), 10000.0 * 250 * bytes_per_link);
   EXPECT_GT(total(10000, 128), total(10000, 64));
   EXPECT_DOUBLE_EQ(expected_links(1000, 0.005), 250000.0) << "250 per patch at the default";
   EXPECT_DOUBLE_EQ(expected_links(1000, 0.02), 125000.0) << "half as many at 4x the threshold";
