@@ -35,6 +35,7 @@ using link_build::Weights;
 struct HalfLink {
   int receiver, source;
   float factor;
+  float seen;  // LinkSet::source_seen of the link
 };
 
 constexpr int kShareSlots = max_class_share_floats;
@@ -59,6 +60,9 @@ struct RayBatch {
 struct Scratch {
   RayBatch first, penumbra_batch;
   std::vector<Weights> t;
+  // Per candidate, with LinkOptions::patch_radiosity: the sums over its unblocked rays of the
+  // weights times the earlier radiosity at the ray's source end (W m^-4), both directions.
+  std::vector<Weights> seen;
   // Per candidate kShareSlots floats: the parts of its unblocked transport leaving or reaching
   // each class of its per-class ends (a's classes, then b's), each end's summing to 1.
   std::vector<float> shares;
@@ -90,13 +94,16 @@ struct ClassShareSource {
 };
 
 /// Samples k rays for every candidate that has no cached value (Sampler pass), casts them in
-/// one parallel batch and writes per candidate the summed weights of its unblocked rays (t)
-/// and the number blocked. Every parallel step writes fixed positions: deterministic.
+/// one parallel batch and writes per candidate the summed weights of its unblocked rays (t),
+/// the number blocked and, given patch_b (per patch, W m^-2), the same sums weighted by the
+/// radiosity of the patch each ray leaves from in each direction (seen). Every parallel step
+/// writes fixed positions: deterministic.
 void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vector<Candidate>& cands,
                      int k, int pass, RayBatch& batch, std::vector<Weights>& t,
                      std::vector<int>& blocked, LinkSet& links,
                      const ClassShareSource* classes = nullptr,
-                     std::vector<float>* shares = nullptr) {
+                     std::vector<float>* shares = nullptr, std::span<const double> patch_b = {},
+                     std::vector<Weights>* seen = nullptr) {
   const std::size_t n = cands.size(), slots = n * static_cast<std::size_t>(k);
   if (batch.slots.size() < slots) {
     batch.slots.resize(slots);
@@ -107,6 +114,8 @@ void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vecto
   }
   if (t.size() < n) t.resize(n);
   if (blocked.size() < n) blocked.resize(n);
+  const bool weigh = seen && !patch_b.empty();
+  if (weigh && seen->size() < n) seen->resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c)
       if (cands[c].cached < 0.0) sampler.sample(cands[c], &batch.slots[c * k], &batch.slot_g[c * k], k, pass);
@@ -132,17 +141,24 @@ void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vecto
   links.rays += total;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      Weights sum;
+      Weights sum, weighted;
       int hits = 0;
-      for (int j = 0; j < cands[c].count; ++j)
-        if (!batch.hit[cands[c].first + j]) {
-          sum.ab += batch.g[cands[c].first + j].ab;
-          sum.ba += batch.g[cands[c].first + j].ba;
-        } else {
+      for (int j = 0; j < cands[c].count; ++j) {
+        const long long r = cands[c].first + j;
+        if (batch.hit[r]) {
           ++hits;
+          continue;
         }
+        sum.ab += batch.g[r].ab;
+        sum.ba += batch.g[r].ba;
+        if (weigh) {  // a ray runs from a's patch (ignore0) to b's (ignore1)
+          weighted.ab += batch.g[r].ab * patch_b[batch.rays[r].ignore1];
+          weighted.ba += batch.g[r].ba * patch_b[batch.rays[r].ignore0];
+        }
+      }
       t[c] = sum;
       blocked[c] = hits;
+      if (weigh) (*seen)[c] = weighted;
       if (shares) classes->shares(cands[c], batch, &(*shares)[c * kShareSlots]);
     }
   });
@@ -180,11 +196,12 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                   LinkSet& links, Scratch& scratch,
                   bool keep, std::vector<PairCache::Entry>& cache,
                   const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again,
-                  int penumbra_rays, const ClassShareSource& classes) {
+                  int penumbra_rays, const ClassShareSource& classes,
+                  std::span<const double> patch_b) {
   const std::size_t n = block.size();
   if (scratch.shares.size() < n * kShareSlots) scratch.shares.resize(n * kShareSlots);
   cast_candidates(sampler, engine, block, k_total, 0, scratch.first, scratch.t, scratch.blocked,
-                  links, &classes, &scratch.shares);
+                  links, &classes, &scratch.shares, patch_b, &scratch.seen);
   if (scratch.resplit.size() < n) scratch.resplit.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
@@ -247,9 +264,16 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           if (scratch.resplit[c] || (t.ab <= 0.0 && t.ba <= 0.0)) continue;
           const ClusterNode& a = tree.node(block[c].a);
           const ClusterNode& b = tree.node(block[c].b);
-          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab)};
+          // What a cluster source's rays saw (LinkSet::source_seen); -1 for a patch source.
+          const bool weighed = !patch_b.empty() && block[c].cached < 0.0;
+          const float seen_b = weighed && !b.leaf() && t.ab > 0.0
+                                   ? static_cast<float>(scratch.seen[c].ab / t.ab) : -1.0f;
+          const float seen_a = weighed && !a.leaf() && t.ba > 0.0
+                                   ? static_cast<float>(scratch.seen[c].ba / t.ba) : -1.0f;
+          out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab),
+                                       seen_b};
           out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,
-                                           static_cast<float>(a.area * t.ba)};
+                                           static_cast<float>(a.area * t.ba), seen_a};
           scratch.pair_pool[(base + scratch.at[c]) / 2] = scratch.pool_at[c];
           scratch.pair_visible[(base + scratch.at[c]) / 2] = visible;
           leaves += a.leaf() && b.leaf() ? 2 : 0;
@@ -333,7 +357,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                         });
       finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
                    options.keep_pairs, links.pairs.entries, oracle, limit, again,
-                   options.penumbra_rays, classes);
+                   options.penumbra_rays, classes, options.patch_radiosity);
       if (progress && round == 0) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
     }
     // Pairs split for their visibility go back through the oracle as their children.
@@ -378,6 +402,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
   links.factor.resize(half.size());
   links.direction.resize(half.size());
   links.visible.resize(half.size());
+  if (!options.patch_radiosity.empty()) links.source_seen.resize(half.size());
   std::vector<long long> half_of(half.size());  // per link: its half-link
   tbb::parallel_for(0, chunks, [&](int c) {
     const auto [lo, hi] = chunk_range(c);
@@ -387,6 +412,7 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
       links.source[at] = half[k].source;
       links.factor[at] = half[k].factor;
       links.visible[at] = scratch.pair_visible[k / 2];
+      if (!links.source_seen.empty()) links.source_seen[at] = half[k].seen;
       half_of[at] = static_cast<long long>(k);
     }
   });

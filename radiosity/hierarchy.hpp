@@ -55,13 +55,11 @@ struct LinkOptions {
   /// BF re-refinement: per node, the largest radiosity of a patch inside from an earlier solve
   /// (W m^-2); replaces the first-pass estimate when not empty.
   std::span<const double> node_radiosity;
-  /// Radiosity weighting of cluster links (with node_mean_radiosity, or both empty): per patch
-  /// its radiosity from an earlier solve and per node the area mean of that over its patches
-  /// (W m^-2, summed over bins). A cluster link then carries the transport weighted by where in
-  /// the source its radiosity is, not the mean radiosity times the mean form factor, whose
-  /// difference (bright parts of a wall nearer the ceiling than its mean) was a systematic loss.
+  /// Radiosity weighting of cluster links: per patch its radiosity from an earlier solve
+  /// (W m^-2, summed over bins), or empty. A link from a cluster then also records the
+  /// radiosity its unblocked rays saw at their source ends (LinkSet::source_seen), weighted
+  /// as the rays weigh in its form factor, for LinkTransport::shown_radiosity to set against.
   std::span<const double> patch_radiosity;
-  std::span<const double> node_mean_radiosity;
   /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
   /// Rays added to a link whose shadow rays are partly blocked (a penumbra): its visibility is
@@ -109,6 +107,11 @@ struct LinkSet {
   /// (LinkTransport::patch_penumbra_irradiance).
   std::vector<unsigned char> visible;
   std::vector<float> class_shares;
+  /// With LinkOptions::patch_radiosity, per link whose source is a cluster: the earlier
+  /// radiosity (bin-summed, W m^-2) at the source ends of its unblocked shadow rays, each
+  /// weighted as in its form factor: the radiosity the source sends this receiver as the rays
+  /// see it, where its bright parts lie. -1 for a patch source; empty without the weighting.
+  std::vector<float> source_seen;
   long long rays = 0;
   long long leaf_links = 0;
   /// Node pairs linked by this build that took their value from LinkOptions::reuse.

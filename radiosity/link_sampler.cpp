@@ -71,10 +71,7 @@ void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass)
       gk = ci > 0.0 && cj > 0.0 && d2 > 0.0 ? ci * cj / (d2 * d2) : 0.0;
     }
     rays[n] = segment(p, q, i, j);
-    // a gathers b's radiosity through its node mean: weighting the sample at q by
-    // B(q) / mean B of b makes the link carry the radiosity-weighted transport (the cluster's
-    // bright parts where they are) instead of the mean radiosity times the mean geometry.
-    g[n++] = {gk * weight(c.b, j), gk * weight(c.a, i)};
+    g[n++] = {gk, gk};
   }
   c.count = n;
   // Leaf pairs: the rays' visibility weighted by their kernels, times the exact unoccluded

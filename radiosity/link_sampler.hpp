@@ -30,7 +30,7 @@ struct Candidate {
 };
 
 // Per ray (or per pair, summed): the transport weights of the two directions, a from b and b
-// from a. Equal unless LinkOptions::patch_radiosity weights each end's samples (Sampler).
+// from a (m^-2; W m^-4 once multiplied by a radiosity, as the link build's seen sums are).
 struct Weights {
   double ab = 0.0, ba = 0.0;
 };
@@ -67,13 +67,6 @@ class Sampler {
   Eigen::Vector3d point(int face, double u1, double u2) const {
     const Corners v = corners(face);
     return sample_triangle(v[0], v[1], v[2], u1, u2);
-  }
-
-  // B(patch) / mean B of the node, from an earlier solve; 1 without one or for a leaf.
-  double weight(int node, int patch) const {
-    if (m_opt.patch_radiosity.empty() || m_tree.node(node).leaf()) return 1.0;
-    const double mean = m_opt.node_mean_radiosity[node];
-    return mean > 0.0 ? m_opt.patch_radiosity[patch] / mean : 1.0;
   }
 
   const PatchMesh& m_mesh;

@@ -292,6 +292,43 @@ void LinkTransport::receive(int n, const float* factor, const Eigen::Vector3d& u
   }
 }
 
+void LinkTransport::class_factors_of(int n, long long l, long long& at,
+                                     const float*& source_factor,
+                                     const float*& receiver_factor) const {
+  const unsigned char ends = m_class_ends.empty() ? 0 : m_class_ends[l];
+  source_factor = receiver_factor = nullptr;
+  if (ends & kSourceEnd) {
+    source_factor = &m_factors[at];
+    at += m_classes->classes(m_links.source[l]);
+  }
+  if (ends & kReceiverEnd) {
+    receiver_factor = &m_factors[at];
+    at += m_classes->classes(n);
+  }
+}
+
+std::vector<float> LinkTransport::shown_radiosity(const RowMatrix& b) {
+  pull(b);
+  std::vector<float> out(m_links.source.size(), 0.0f);
+  const int nodes = m_tree.node_count();
+  tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
+    std::vector<float> value(m_bins);
+    for (int n = r.begin(); n != r.end(); ++n) {
+      long long at = m_links.class_offsets.empty() ? 0 : m_links.class_offsets[n];
+      for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
+        const float *source_factor, *receiver_factor;
+        class_factors_of(n, l, at, source_factor, receiver_factor);
+        radiate(m_links.source[l], source_factor, m_links.direction[l].cast<double>(), 1.0f,
+                value.data());
+        double sum = 0.0;
+        for (int k = 0; k < m_bins; ++k) sum += static_cast<double>(m_width[k]) * value[k];
+        out[l] = static_cast<float>(sum);
+      }
+    }
+  });
+  return out;
+}
+
 void LinkTransport::gather() {
   const int nodes = m_tree.node_count();
   tbb::parallel_for(tbb::blocked_range<int>(0, nodes, 256), [&](const tbb::blocked_range<int>& r) {
@@ -321,16 +358,8 @@ void LinkTransport::gather() {
           axpy(hn, f, &m_node_b(s, 0), m_bins);
           continue;
         }
-        const unsigned char ends = m_class_ends.empty() ? 0 : m_class_ends[l];
-        const float *source_factor = nullptr, *receiver_factor = nullptr;
-        if (ends & kSourceEnd) {
-          source_factor = &m_factors[at];
-          at += m_classes->classes(s);
-        }
-        if (ends & kReceiverEnd) {
-          receiver_factor = &m_factors[at];
-          at += m_classes->classes(n);
-        }
+        const float *source_factor, *receiver_factor;
+        class_factors_of(n, l, at, source_factor, receiver_factor);
         const Eigen::Vector3d u = m_links.direction[l].cast<double>();
         radiate(s, source_factor, u, f, value.data());
         if (recv.flat) {

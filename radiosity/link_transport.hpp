@@ -60,11 +60,22 @@ class LinkTransport {
   /// partial visibility says how the cluster's parts differ, not how one element varies.
   std::vector<double> patch_penumbra_irradiance(const RowMatrix& b, int patches) const;
 
+  /// Per link (in LinkSet order), the radiosity (bin-summed, W m^-2) its source shows its
+  /// receiver under b in this transport: a flat node's open-weighted mean, a non-flat node's
+  /// W . u / (V . u), a class end's classes by their shares. Set against LinkSet::source_seen
+  /// (what the link's rays saw under the same b) it corrects the link for where in the
+  /// source the radiosity lies.
+  std::vector<float> shown_radiosity(const RowMatrix& b);
+
  private:
   void pull(const RowMatrix& b);
   void pull_vector(int n);
   void gather();
   void set_class_factors();
+  // The class factors of link l of receiver n (null for an end that is not a class end); at
+  // runs over m_factors from class_offsets[n] through n's links and is advanced past l's.
+  void class_factors_of(int n, long long l, long long& at, const float*& source_factor,
+                        const float*& receiver_factor) const;
   // value = the radiosity source s shows a receiver in direction u (s to it), times f; factor:
   // the link's class factors of a classed s (else null).
   void radiate(int s, const float* factor, const Eigen::Vector3d& u, float f, float* value) const;

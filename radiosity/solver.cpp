@@ -163,25 +163,23 @@ std::vector<double> bin_sums(const RowMatrix& b, const Eigen::VectorXf& width) {
   return out;
 }
 
-/// Per patch its radiosity summed over bins, and per node the area mean of that (W m^-2): the
-/// radiosity weights of cluster links (LinkOptions::patch_radiosity).
-struct RadiosityWeights {
-  std::vector<double> patch, node_mean;
-};
-
-RadiosityWeights radiosity_weights(const PatchMesh& mesh, const ClusterTree& tree,
-                                   const RowMatrix& b, const Eigen::VectorXf& width) {
-  RadiosityWeights w;
-  w.patch = bin_sums(b, width);
-  std::vector<double> power(tree.node_count());
-  w.node_mean.resize(tree.node_count());
-  for (int n = tree.node_count() - 1; n >= 0; --n) {  // children follow parents
-    const ClusterNode& node = tree.node(n);
-    power[n] = node.leaf() ? mesh.area(node.patch) * w.patch[node.patch]
-                           : power[node.child[0]] + power[node.child[1]];
-    w.node_mean[n] = power[n] / node.area;
-  }
-  return w;
+/// Radiosity weighting (SolverOptions::radiosity_weighted): each link from a cluster carries
+/// the transport its rays saw, where the source's radiosity lay under the earlier solve b,
+/// instead of the radiosity the transport shows from the source (its mean, projected or per
+/// class) times the mean geometry: its factor is scaled by seen / shown. The two differ where
+/// a cluster's bright part is nearer the receiver than its mean (the floor under the lamp seen
+/// from the ceiling above it), a systematic loss that only finer links removed.
+void weight_links_by_radiosity(LinkTransport& transport, LinkSet& links,
+                               const LinkTransport::RowMatrix& b) {
+  if (links.source_seen.empty()) return;
+  const std::vector<float> shown = transport.shown_radiosity(b);
+  tbb::parallel_for(tbb::blocked_range<long long>(0, links.size(), 4096),
+                    [&](const tbb::blocked_range<long long>& r) {
+                      for (long long l = r.begin(); l != r.end(); ++l)
+                        if (links.source_seen[l] >= 0.0f && shown[l] > 0.0f)
+                          links.factor[l] *= links.source_seen[l] / shown[l];
+                    });
+  std::vector<float>().swap(links.source_seen);
 }
 
 /// Jacobi iterations b = E + rho H(b) from the given b; h holds the last gathered irradiance.
@@ -297,15 +295,13 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   for (int pass = 0; pass < passes; ++pass) {
     const bool last = pass + 1 == passes;
     const auto t_ff = Clock::now();
-    std::vector<double> node_b;
-    RadiosityWeights weights;
+    std::vector<double> node_b, patch_b;
     if (pass > 0 || round > 0) {
       node_b = node_max_radiosity(tree, b, binned.width);
-      if (options.radiosity_weighted) weights = radiosity_weights(mesh, tree, b, binned.width);
+      if (options.radiosity_weighted) patch_b = bin_sums(b, binned.width);
     }
     lo.node_radiosity = node_b;
-    lo.patch_radiosity = weights.patch;
-    lo.node_mean_radiosity = weights.node_mean;
+    lo.patch_radiosity = patch_b;
     lo.epsilon = last ? options.refine_epsilon : options.refine_epsilon * options.first_pass_factor;
     lo.reuse = pass > 0 ? &earlier : nullptr;
     lo.keep_pairs = !last;
@@ -328,6 +324,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     LinkTransport transport(tree, links,
                             std::span<const float>(binned.width.data(), binned.width.size()),
                             options.gradient_push, open);
+    weight_links_by_radiosity(transport, links, b);
     // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
     // far below the refinement threshold's resolution, and the last pass starts from them.
     SolverOptions pass_options = options;

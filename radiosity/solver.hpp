@@ -31,12 +31,14 @@ struct SolverOptions {
   /// Weight the oracle's transport estimate by the kernel's relative variation over the pair
   /// (LinkOptions::variation_weighted): far links get coarser.
   bool variation_weighted = false;
-  /// From the second pass on, weight each cluster link's samples by the earlier pass's
-  /// radiosity of the sampled patches (LinkOptions::patch_radiosity).
-  /// Off by default: on the Cornell box (3k patches, epsilon 0.005) it lifts the ceiling's
-  /// interior by 0.3% of the 1.7% it lacks, for 20% more solve time (no ray reuse between
-  /// passes), about what a 20% smaller epsilon buys.
-  bool radiosity_weighted = false;
+  /// From the second pass (or round) on, a link from a cluster carries the radiosity its own
+  /// shadow rays found at their source ends under the earlier solve, against what the
+  /// transport shows from the cluster (LinkOptions::patch_radiosity, LinkSet::source_seen).
+  /// Without it a cluster sends its mean radiosity with its mean form factor and every
+  /// receiver above a cluster's bright part is short: the measured Cornell box's ceiling
+  /// 0.5-1.4% low at every setting, a closed box losing 0.6% of its power at threshold 0.05
+  /// (0.2% with it). 3-8% more solve time (cluster pairs are cast again in the second pass).
+  bool radiosity_weighted = true;
   /// Push a cluster's irradiance to its parts along the gradient of its links' kernels
   /// (LinkTransport), not uniformly. With the open-fraction push (open_push_rays) it lowers the
   /// Cornell error against the path tracer from 0.046 to 0.044 at 10k patches; without it,

@@ -46,10 +46,11 @@ void check_memory(const std::string& task, const std::vector<MemoryItem>& items)
 double expected_links(double patches, double refine_epsilon);
 
 /// Bytes per link while the links are built and iterated: the link arrays (source, form
-/// factor, direction, visible fraction, class shares), the half-links and their index while
-/// the arrays are sorted, the node pairs and the pair cache of the pass before (fitted with the
-/// other constants below to the peaks tests/bench/bench_memory measures).
-inline constexpr double bytes_per_link = 75.0;
+/// factor, direction, visible fraction, class shares, the radiosity a cluster source's rays
+/// saw), the half-links and their index while the arrays are sorted, the node pairs and the
+/// pair cache of the pass before (fitted with the other constants below to the peaks
+/// tests/bench/bench_memory measures; the radiosity weighting added 6-8 of the 81).
+inline constexpr double bytes_per_link = 81.0;
 
 /// A radiosity solve with `links` links and its solution file, as the larger of its two phases
 /// (what one holds is freed before the other peaks): the solve (links, bytes_per_link each;

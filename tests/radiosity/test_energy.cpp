@@ -53,13 +53,12 @@ TEST(Energy, CornellBoxOpenFront) {
 // lamp's back must be booked as absorbed, not lost.
 //
 // The balance is a sum of many Monte Carlo link estimates (4 shadow rays each), so it is
-// checked over four seeds. At the default threshold (0.005) every seed keeps 0.5 %: 0.11-0.27 %
-// lost over 8 seeds. Coarser thresholds lose more, a bias of the cluster approximation (a
-// cluster radiates its mean radiosity with its mean form factor) that is still open: 8 seeds
-// lost 0.3-1.3 % at 0.05 (mean 0.58 %) and -0.2-1.7 % at 0.2 (mean 0.84 %); before per-class
-// cluster links 0.25-0.94 % (mean 0.53 %) and 0.1-1.2 % (mean 0.66 %). The single seed this
-// test used to run had passed 0.5 % there by chance. There the four seeds' mean must stay
-// within 1 %: a cluster scheme that mislays power (the 20-30 % above) fails it.
+// checked over four seeds. At the default threshold (0.005) every seed keeps 0.5 %: -0.03 to
+// +0.07 % lost over 8 seeds. Coarser thresholds lost more while a cluster sent its mean
+// radiosity with its mean form factor (8 seeds: mean 0.57 % at 0.05, 0.87 % at 0.2, single
+// seeds up to 1.7 %); with radiosity-weighted cluster links (SolverOptions::
+// radiosity_weighted) the means are 0.20 % and 0.30 % (single seeds -0.6 to +1.1 %), so the
+// four seeds' mean must keep 0.5 % there too.
 TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
   using V = Eigen::Vector3d;
   std::vector<Surface> s;
@@ -87,7 +86,7 @@ TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
       }
       mean_loss += loss / 4;
     }
-    EXPECT_NEAR(mean_loss, 0.0, 2 * kTolerance) << "epsilon " << epsilon;
+    EXPECT_NEAR(mean_loss, 0.0, kTolerance) << "epsilon " << epsilon;
   }
 }
 
