@@ -1,23 +1,67 @@
 #include "radiosity/reconstruct.hpp"
 
+#include <vector>
+
 #include "mesh/patch_mesh.hpp"
 
 namespace relrad {
 
-Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch) {
-  // Accumulate in double, face by face in index order: deterministic and free of float drift.
-  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(mesh.vertex_count(), per_patch.cols());
+namespace {
+
+// Per vertex, the area-weighted average of the rows of per_face over the faces around it.
+// Accumulated in double, face by face in index order: deterministic and free of float drift.
+Eigen::MatrixXd vertex_average(const PatchMesh& mesh, const Eigen::MatrixXd& per_face) {
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(mesh.vertex_count(), per_face.cols());
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(mesh.vertex_count());
   for (int f = 0; f < mesh.face_count(); ++f) {
     const double a = mesh.area(f);
     for (int v : mesh.triangle(f)) {
-      sum.row(v) += a * per_patch.row(f).cast<double>();
+      sum.row(v) += a * per_face.row(f);
       weight[v] += a;
     }
   }
   for (int v = 0; v < mesh.vertex_count(); ++v)
     if (weight[v] > 0.0) sum.row(v) /= weight[v];
-  return sum.cast<float>();
+  return sum;
+}
+
+// The smallest and largest value (per column) of the faces around each vertex; 0 for a vertex
+// with no face.
+void vertex_range(const PatchMesh& mesh, const Eigen::MatrixXd& per_face, Eigen::MatrixXd& lo,
+                  Eigen::MatrixXd& hi) {
+  lo = Eigen::MatrixXd::Zero(mesh.vertex_count(), per_face.cols());
+  hi = lo;
+  std::vector<bool> seen(mesh.vertex_count(), false);
+  for (int f = 0; f < mesh.face_count(); ++f)
+    for (int v : mesh.triangle(f)) {
+      if (seen[v]) {
+        lo.row(v) = lo.row(v).cwiseMin(per_face.row(f));
+        hi.row(v) = hi.row(v).cwiseMax(per_face.row(f));
+      } else {
+        lo.row(v) = per_face.row(f);
+        hi.row(v) = per_face.row(f);
+        seen[v] = true;
+      }
+    }
+}
+
+}  // namespace
+
+Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch) {
+  const Eigen::MatrixXd b = per_patch.cast<double>();
+  Eigen::MatrixXd v = vertex_average(mesh, b);
+  Eigen::MatrixXd lo, hi;
+  vertex_range(mesh, b, lo, hi);
+  Eigen::MatrixXd residual(mesh.face_count(), b.cols());
+  for (int step = 0; step < reconstruction_corrections; ++step) {
+    for (int f = 0; f < mesh.face_count(); ++f) {
+      const auto t = mesh.triangle(f);
+      residual.row(f) = b.row(f) - (v.row(t[0]) + v.row(t[1]) + v.row(t[2])) / 3.0;
+    }
+    v += vertex_average(mesh, residual);
+    v = v.cwiseMax(lo).cwiseMin(hi);
+  }
+  return v.cast<float>();
 }
 
 }  // namespace relrad
