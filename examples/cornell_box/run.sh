@@ -12,9 +12,9 @@ source "$(dirname "$0")/../example_setup.sh" cornell_box always "$@"
 pose=(--position 0.278,0.273,-0.8 --forward 0,0,1 --up 0,1,0 --fov 39.3)
 camera=("${pose[@]}" --size 512x512 --spp 4)
 
-# Two element subdivision rounds on the scene's 10k patches: elements go to the shadow edges, the
-# blocks' contacts and the lamp's surroundings (about 23k elements; against the path-traced
-# reference the error of what view shows falls from 0.050 to 0.026, for about 2 s more a solve).
+# The scene's 1000 patches and 3 element subdivision rounds: elements go to the shadow edges,
+# the blocks' contacts and the lamp's surroundings (about 20k elements; against the path-traced
+# reference the error of what view shows is 0.012, README Accuracy).
 # Each command's report and "wrote" lines go to $out/log.txt; the progress bars (on a terminal)
 # and warnings to the terminal.
 log=$out/log.txt

@@ -115,8 +115,12 @@ TEST(Reconstruct, AStepMakesNoOvershootAndNothingNegative) {
   // Far from the edge the sides keep their values exactly.
   for (int v = 0; v < mesh.vertex_count(); ++v) {
     const double x = mesh.point(v).x();
-    if (x < 0.4) EXPECT_EQ(vertex(v, 0), 0.0f);
-    if (x > 0.65) EXPECT_EQ(vertex(v, 0), 1.0f);
+    if (x < 0.4) {
+      EXPECT_EQ(vertex(v, 0), 0.0f);
+    }
+    if (x > 0.65) {
+      EXPECT_EQ(vertex(v, 0), 1.0f);
+    }
   }
 }
 
