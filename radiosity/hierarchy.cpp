@@ -60,8 +60,9 @@ struct RayBatch {
 struct Scratch {
   RayBatch first, penumbra_batch;
   std::vector<Weights> t;
-  // Per candidate, with LinkOptions::patch_radiosity: the sums over its unblocked rays of the
-  // weights times the earlier radiosity at the ray's source end (W m^-4), both directions.
+  // Per candidate, with LinkOptions::patch_radiosity: the earlier radiosity at the source ends
+  // of its first unblocked rays, weighted as they weigh in t (W m^-2; -1 with none), both
+  // directions. Taken before penumbra rays change t.
   std::vector<Weights> seen;
   // Per candidate kShareSlots floats: the parts of its unblocked transport leaving or reaching
   // each class of its per-class ends (a's classes, then b's), each end's summing to 1.
@@ -95,9 +96,9 @@ struct ClassShareSource {
 
 /// Samples k rays for every candidate that has no cached value (Sampler pass), casts them in
 /// one parallel batch and writes per candidate the summed weights of its unblocked rays (t),
-/// the number blocked and, given patch_b (per patch, W m^-2), the same sums weighted by the
-/// radiosity of the patch each ray leaves from in each direction (seen). Every parallel step
-/// writes fixed positions: deterministic.
+/// the number blocked and, given patch_b (per patch, W m^-2), the mean of the radiosity of the
+/// patch each unblocked ray leaves from in each direction, weighted as in t (seen; -1 when
+/// no ray is unblocked). Every parallel step writes fixed positions: deterministic.
 void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vector<Candidate>& cands,
                      int k, int pass, RayBatch& batch, std::vector<Weights>& t,
                      std::vector<int>& blocked, LinkSet& links,
@@ -158,7 +159,9 @@ void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vecto
       }
       t[c] = sum;
       blocked[c] = hits;
-      if (weigh) (*seen)[c] = weighted;
+      if (weigh)
+        (*seen)[c] = {sum.ab > 0.0 ? weighted.ab / sum.ab : -1.0,
+                      sum.ba > 0.0 ? weighted.ba / sum.ba : -1.0};
       if (shares) classes->shares(cands[c], batch, &(*shares)[c * kShareSlots]);
     }
   });
@@ -266,10 +269,8 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
           const ClusterNode& b = tree.node(block[c].b);
           // What a cluster source's rays saw (LinkSet::source_seen); -1 for a patch source.
           const bool weighed = !patch_b.empty() && block[c].cached < 0.0;
-          const float seen_b = weighed && !b.leaf() && t.ab > 0.0
-                                   ? static_cast<float>(scratch.seen[c].ab / t.ab) : -1.0f;
-          const float seen_a = weighed && !a.leaf() && t.ba > 0.0
-                                   ? static_cast<float>(scratch.seen[c].ba / t.ba) : -1.0f;
+          const float seen_b = weighed && !b.leaf() ? static_cast<float>(scratch.seen[c].ab) : -1.0f;
+          const float seen_a = weighed && !a.leaf() ? static_cast<float>(scratch.seen[c].ba) : -1.0f;
           out[base + scratch.at[c]] = {block[c].a, block[c].b, static_cast<float>(b.area * t.ab),
                                        seen_b};
           out[base + scratch.at[c] + 1] = {block[c].b, block[c].a,

@@ -30,7 +30,7 @@ struct Candidate {
 };
 
 // Per ray (or per pair, summed): the transport weights of the two directions, a from b and b
-// from a (m^-2; W m^-4 once multiplied by a radiosity, as the link build's seen sums are).
+// from a (m^-2).
 struct Weights {
   double ab = 0.0, ba = 0.0;
 };
