@@ -85,14 +85,15 @@ fs::path reference_file() {
 // reshuffles the random streams moves the error like a new seed does); the reference's noise
 // enters as sqrt(e^2 + noise^2) - e, about 2e-5 at e ~ 0.05. A solver change that lowers an
 // error should lower its bound with it.
-// Bound = seed 1's error + 3x the range. Measured with the base mesh of grids, contact lines
-// and overlay outlines, kernel-weighted leaf visibility and gradient marks (session 7):
-// patch_count=1000: seed 1 0.0987, seeds 0.0987-0.0995.
+// Bound = seed 1's error + 3x the range. Measured with the radiosity-weighted cluster links
+// and the corrected vertex reconstruction (session 11):
+// patch_count=1000: seed 1 0.0987, seeds 0.0987-0.0996.
 constexpr double element_error_bound = 0.101;
-// patch_count=1000,refine_rounds=2 (about 9,300 elements): element values seed 1 0.0294,
-// seeds 0.0283-0.0294; what view shows seed 1 0.0164, seeds 0.0164-0.0168.
-constexpr double refined_element_error_bound = 0.033;
-constexpr double refined_view_error_bound = 0.018;
+// patch_count=1000,refine_rounds=2 (about 9,200 elements): element values seed 1 0.0281,
+// seeds 0.0281-0.0295; what view shows seed 1 0.0125, seeds 0.0123-0.0130 (0.0164-0.0168
+// before the reconstruction's correction step).
+constexpr double refined_element_error_bound = 0.032;
+constexpr double refined_view_error_bound = 0.015;
 
 TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   const fs::path file = reference_file();
