@@ -276,11 +276,12 @@ std::vector<MeshPart> read_mesh_file(const std::filesystem::path& path,
     return parts;
   }
   // OpenMesh 9 reads a file as PLY when its first line, trimmed, is "ply" or "PLY" (an upper-case
-  // magic, or one after a space, skipped this check and OpenMesh looped: fuzz_mesh timeouts).
-  std::string magic = bytes.substr(0, std::min(bytes.find('\n'), std::size_t{64}));
-  const auto not_space = [](unsigned char c) { return !std::isspace(c); };
-  magic.erase(magic.begin(), std::find_if(magic.begin(), magic.end(), not_space));
-  magic.erase(std::find_if(magic.rbegin(), magic.rend(), not_space).base(), magic.end());
+  // magic, one after a space, or one after more than 64 bytes of blanks on that line skipped
+  // this check and OpenMesh looped: fuzz_mesh timeouts). The whole first line is trimmed here.
+  std::string_view magic(bytes.data(), std::min(bytes.find('\n'), bytes.size()));
+  const auto is_space = [](unsigned char c) { return std::isspace(c) != 0; };
+  while (!magic.empty() && is_space(magic.front())) magic.remove_prefix(1);
+  while (!magic.empty() && is_space(magic.back())) magic.remove_suffix(1);
   const bool says_ply = magic == "ply" || magic == "PLY";
   if (ext == ".ply" && says_ply && !check_ply_file(bytes, display_name, diagnostics))
     return {};

@@ -144,16 +144,21 @@ TEST(MeshReader, ChecksPlyHeadersWhateverTheCaseOfTheMagic) {
                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   const auto good = write_temp("upper.ply", "PLY\n" + body);
   const auto bad = write_temp("upper_bad.ply", "PLY\nelement ' \xb0\n" + body);
-  // OpenMesh trims the magic line: " ply" counts too.
+  // OpenMesh trims the magic line: " ply" counts too, and so does "ply" after more blanks than
+  // the check once looked at (86 vertical tabs: a fuzz_mesh timeout).
   const auto spaced = write_temp("spaced.ply", " ply \nformat ascii 1.0\nelement vertex5");
+  const auto blanks = write_temp("blanks.ply", std::string(86, '\v') + "ply\n" +
+                                                   "format ascii 1.0\nelement vertex5");
   Diagnostics d;
   EXPECT_EQ(read_mesh_file(good, "upper.ply", d).size(), 1u);
   EXPECT_FALSE(d.has_errors());
   EXPECT_TRUE(read_mesh_file(bad, "upper_bad.ply", d).empty());
   EXPECT_TRUE(read_mesh_file(spaced, "spaced.ply", d).empty());
-  ASSERT_EQ(d.error_count(), 2);
+  EXPECT_TRUE(read_mesh_file(blanks, "blanks.ply", d).empty());
+  ASSERT_EQ(d.error_count(), 3);
   EXPECT_EQ(d.all()[0].place, "2");
   EXPECT_EQ(d.all()[1].place, "3");
+  EXPECT_EQ(d.all()[2].place, "3");
 }
 
 TEST(MeshReader, WarnsAboutFacesOpenMeshCannotAdd) {
