@@ -317,7 +317,8 @@ std::vector<float> LinkTransport::shown_radiosity(const RowMatrix& b) {
       long long at = m_links.class_offsets.empty() ? 0 : m_links.class_offsets[n];
       for (long long l = m_links.offsets[n]; l < m_links.offsets[n + 1]; ++l) {
         const float *source_factor, *receiver_factor;
-        class_factors_of(n, l, at, source_factor, receiver_factor);
+        class_factors_of(n, l, at, source_factor, receiver_factor);  // advances at for every link
+        if (m_tree.node(m_links.source[l]).leaf()) continue;  // a patch: nothing to weight
         radiate(m_links.source[l], source_factor, m_links.direction[l].cast<double>(), 1.0f,
                 value.data());
         double sum = 0.0;

@@ -62,9 +62,10 @@ class LinkTransport {
 
   /// Per link (in LinkSet order), the radiosity (bin-summed, W m^-2) its source shows its
   /// receiver under b in this transport: a flat node's open-weighted mean, a non-flat node's
-  /// W . u / (V . u), a class end's classes by their shares. Set against LinkSet::source_seen
-  /// (what the link's rays saw under the same b) it corrects the link for where in the
-  /// source the radiosity lies.
+  /// W . u / (V . u), a class end's classes by their shares; 0 for a link from a single patch,
+  /// which has no parts to weight (LinkSet::source_seen -1). Set against source_seen (what the
+  /// link's rays saw under the same b) it corrects the link for where in the source the
+  /// radiosity lies.
   std::vector<float> shown_radiosity(const RowMatrix& b);
 
  private:
