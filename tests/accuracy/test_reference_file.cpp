@@ -75,6 +75,33 @@ TEST(ReferenceFile, ClosedSurfaceHasEdgeDistanceInfinityOnlyThere) {
   EXPECT_THROW(parse(header + book + "book,0.1,0,0.2,0,1,0,1,-inf,0.002,1,1\n"), ReferenceError);
 }
 
+// make_reference's files have lit and clear_m after rel_se; older ones (above) do not.
+TEST(ReferenceFile, LitAndClearanceColumnsAreReadAndChecked) {
+  std::string with = header;
+  with.replace(with.find("rel_se,"), 7, "rel_se,lit,clear_m,");
+  const std::string a = "a,0.1,0,0.2,0,1,0,1,0.1,0.002,1,0.2,1,1\n";
+  const ReferenceFile r = parse(with + a + "b,0.3,0,0.2,0,1,0,3,0.1,0.002,0.5,inf,2,0\n");
+  ASSERT_TRUE(r.has_surroundings);
+  EXPECT_DOUBLE_EQ(r.points[0].lit, 1.0);
+  EXPECT_DOUBLE_EQ(r.points[0].clear_m, 0.2);
+  EXPECT_DOUBLE_EQ(r.points[0].reflected[1], 1.0);
+  EXPECT_TRUE(std::isinf(r.points[1].clear_m));
+  EXPECT_TRUE(is_smooth(r.points[0]));
+  EXPECT_FALSE(is_smooth(r.points[1])) << "a penumbra (lit 0.5)";
+  EXPECT_FALSE(is_smooth(parse(with + "a,0.1,0,0.2,0,1,0,1,0.1,0.002,0,0.04,1,1\n" + a).points[0]))
+      << "4 cm from another surface";
+  EXPECT_TRUE(is_smooth(parse(with + "a,0.1,0,0.2,0,1,0,1,0.1,0.002,0,0.05,1,1\n" + a).points[0]))
+      << "in full shadow";
+  EXPECT_FALSE(parse(header + rows).has_surroundings);
+  EXPECT_FALSE(is_smooth(parse(header + rows).points[1])) << "no columns: no smooth parts";
+  EXPECT_NE(refusal(with + "a,0.1,0,0.2,0,1,0,1,0.1,0.002,1.5,0.2,1,1\n" + a).find("x.csv:8: lit"),
+            std::string::npos);
+  EXPECT_NE(refusal(with + "a,0.1,0,0.2,0,1,0,1,0.1,0.002,1,1,1\n" + a).find("expected 14 fields"),
+            std::string::npos);
+  EXPECT_NE(refusal(with + "a,0.1,0,0.2,0,1,0,1,0.1,0.002,1,-inf,1,1\n" + a).find("clear_m"),
+            std::string::npos);
+}
+
 TEST(ReferenceFile, MalformedFilesAreRefusedNamingFileAndLine) {
   struct Case {
     std::string text, place, words;
@@ -149,6 +176,20 @@ TEST(AccuracyMeasure, KnownAnswerOnTwoPoints) {
   EXPECT_NEAR(bias[1].reference_w_m2, 200.0, 1e-12);
   EXPECT_NEAR(bias[1].ratio(), 1.5, 1e-12);
   EXPECT_EQ(worst_surface(bias).surface, "b");
+  EXPECT_EQ(bias[1].smooth_points, 0) << "no lit and clear_m columns";
+  EXPECT_TRUE(std::isnan(bias[1].smooth_error));
+  // With the columns, b (lit 1, 1 m clear) is smooth and a (edge 0.01 m) is not: b's error
+  // alone, sqrt(150 / 1200), overall and on its surface.
+  std::string with = header + rows;
+  with.replace(with.find("rel_se,"), 7, "rel_se,lit,clear_m,");
+  with.replace(with.find("0.002,1,1\n"), 10, "0.002,1,1,1,1\n");
+  with.replace(with.find("0.002,2,0\n"), 10, "0.002,1,1,2,0\n");
+  const ReferenceFile lit = parse(with);
+  EXPECT_NEAR(relative_l2_error(lit, s, is_smooth), std::sqrt(150.0 / 1200.0), 1e-12);
+  const std::vector<SurfaceBias> smooth = surface_bias(lit, s);
+  EXPECT_EQ(smooth[0].smooth_points, 0);
+  EXPECT_EQ(smooth[1].smooth_points, 1);
+  EXPECT_NEAR(smooth[1].smooth_error, std::sqrt(150.0 / 1200.0), 1e-12);
   Eigen::MatrixXd exact(2, 2);
   exact << 1, 1, 2, 0;
   EXPECT_EQ(relative_l2_error(r, exact), 0.0);

@@ -64,17 +64,24 @@ int run_one(const std::string& reference_path, const std::string& scene_path,
   const std::vector<SurfaceBias> shown = surface_bias(reference, values.view);
   const SurfaceBias& worst = worst_surface(element);
   const auto& per = solution.report.links_per_element;
-  std::printf("ROW\t%d\t%lld\t%.4f\t%.4f\t%.4f\t%.4f\t%s\t%.4f\t%.2f\t%.2f\t%.2f\t%d\t%d\t%d\t%lld/%lld/%lld/%lld\n",
+  // The smooth parts: all of them, and the surface where view's error there is largest.
+  const double smooth = relative_l2_error(reference, values.view, is_smooth);
+  const SurfaceBias* roughest = nullptr;
+  for (const SurfaceBias& b : shown)
+    if (b.smooth_points > 0 && (!roughest || b.smooth_error > roughest->smooth_error)) roughest = &b;
+  std::printf("ROW\t%d\t%lld\t%.4f\t%.4f\t%.4f\t%.4f\t%s\t%.4f\t%.2f\t%.2f\t%.2f\t%d\t%d\t%d\t%lld/%lld/%lld/%lld\t%.4f\t%s %.4f\n",
               solution.scene.mesh.face_count(), solution.report.links,
               relative_l2_error(reference, values.element),
               relative_l2_error(reference, values.view),
               relative_l2_error(reference, values.element, d),
               relative_l2_error(reference, values.view, d), worst.surface.c_str(), worst.ratio(),
               cpu2 - cpu1, cpu1 - cpu0, wall2 - wall0, values.longer_ray, values.nearest_face,
-              values.other_surface, per[0], per[1], per[2], per[3]);
+              values.other_surface, per[0], per[1], per[2], per[3], smooth,
+              roughest ? roughest->surface.c_str() : "-", roughest ? roughest->smooth_error : std::nan(""));
   for (std::size_t i = 0; i < element.size(); ++i)
-    std::printf("SURF\t%s\t%d\t%.6g\t%.4f\t%.4f\n", element[i].surface.c_str(), element[i].points,
-                element[i].reference_w_m2, element[i].ratio(), shown[i].ratio());
+    std::printf("SURF\t%s\t%d\t%.6g\t%.4f\t%.4f\t%d\t%.4f\n", element[i].surface.c_str(),
+                element[i].points, element[i].reference_w_m2, element[i].ratio(), shown[i].ratio(),
+                shown[i].smooth_points, shown[i].smooth_error);
   return 0;
 }
 
@@ -135,7 +142,11 @@ void print_header(const ReferenceFile& r, const std::string& scene) {
       "             of the face under each point): sqrt(sum_k w_k sum_b dl_b (S-R)^2 /\n"
       "             sum_k w_k sum_b dl_b R^2), w_k = weight_m2, dl_b = bin width (nm)\n"
       "  e_view     the same for what relrad view shows (vertex reconstruction, barycentric)\n"
-      "  i_elem, i_view  the same over the smooth interior (edge_m >= %.2f m)\n"
+      "  i_elem, i_view  the same over the interior (edge_m >= %.2f m)\n"
+      "  s_view     e_view over the smooth parts: interior points as far from every other\n"
+      "             surface (clear_m), fully lit or in full shadow (lit 1 or 0); \"nan\" when\n"
+      "             the reference has no lit and clear_m columns\n"
+      "  roughest   the surface with the largest e_view over its smooth parts, and that error\n"
       "  worst      the surface whose area-weighted mean of sum_b dl_b B_b (W m^-2), element\n"
       "             values, is farthest from the reference's: solver / reference\n"
       "  solve_cpu  user+sys CPU s of solve_radiosity alone (all threads, getrusage delta)\n"
@@ -148,9 +159,9 @@ void print_header(const ReferenceFile& r, const std::string& scene) {
       "             99th percentile / largest\n"
       "  setting    the setting (key=value; bench_accuracy --help lists the keys)\n",
       noise, smooth_interior_edge_m);
-  std::printf("%7s %9s %7s %7s %7s %7s %-26s %9s %8s %7s %8s %-8s %-22s %s\n", "faces", "links",
-              "e_elem", "e_view", "i_elem", "i_view", "worst", "solve_cpu", "mesh_cpu", "wall",
-              "peak_MB", "found", "links/el", "setting");
+  std::printf("%7s %9s %7s %7s %7s %7s %7s %-26s %-26s %9s %8s %7s %8s %-8s %-22s %s\n", "faces",
+              "links", "e_elem", "e_view", "i_elem", "i_view", "s_view", "worst", "roughest",
+              "solve_cpu", "mesh_cpu", "wall", "peak_MB", "found", "links/el", "setting");
 }
 
 // Run every setting in its own process; print its row, then the per-surface ratios.
@@ -172,7 +183,7 @@ int run_all(const std::string& reference_path, const std::string& scene_path,
       if (line.rfind("SURF\t", 0) == 0) surf.push_back(line);
     }
     surfaces.push_back(surf);
-    if (!WIFEXITED(child.status) || WEXITSTATUS(child.status) != 0 || row.size() != 16) {
+    if (!WIFEXITED(child.status) || WEXITSTATUS(child.status) != 0 || row.size() != 18) {
       std::printf("setting \"%s\" failed (%s %d; its error is above)\n", s.c_str(),
                   WIFEXITED(child.status) ? "exit code" : "signal",
                   WIFEXITED(child.status) ? WEXITSTATUS(child.status) : WTERMSIG(child.status));
@@ -181,9 +192,9 @@ int run_all(const std::string& reference_path, const std::string& scene_path,
     }
     const std::string worst = row[7] + " " + row[8];
     const std::string found = row[12] + "/" + row[13] + "/" + row[14];
-    std::printf("%7s %9s %7s %7s %7s %7s %-26s %9s %8s %7s %8.1f %-8s %-22s %s\n", row[1].c_str(),
-                row[2].c_str(), row[3].c_str(), row[4].c_str(), row[5].c_str(), row[6].c_str(),
-                worst.c_str(), row[9].c_str(), row[10].c_str(), row[11].c_str(), child.peak_mb,
+    std::printf("%7s %9s %7s %7s %7s %7s %7s %-26s %-26s %9s %8s %7s %8.1f %-8s %-22s %s\n",
+                row[1].c_str(), row[2].c_str(), row[3].c_str(), row[4].c_str(), row[5].c_str(),
+                row[6].c_str(), row[16].c_str(), worst.c_str(), row[17].c_str(), row[9].c_str(), row[10].c_str(), row[11].c_str(), child.peak_mb,
                 found.c_str(), row[15].c_str(),
                 s.empty() ? "(scene's meshing, default solver)" : s.c_str());
     std::fflush(stdout);
@@ -198,6 +209,16 @@ int run_all(const std::string& reference_path, const std::string& scene_path,
       if (i < per_setting.size()) {
         const std::vector<std::string> f = fields(per_setting[i]);
         std::printf("  %s (%s)", f[4].c_str(), f[5].c_str());
+      }
+    std::printf("\n");
+  }
+  std::printf("\nper surface, e_view over its smooth parts (points), one column per setting:\n");
+  for (std::size_t i = 0; !surfaces.empty() && i < surfaces[0].size(); ++i) {
+    std::printf("  %-22s", fields(surfaces[0][i])[1].c_str());
+    for (const auto& per_setting : surfaces)
+      if (i < per_setting.size()) {
+        const std::vector<std::string> f = fields(per_setting[i]);
+        std::printf("  %s (%s)", f[7].c_str(), f[6].c_str());
       }
     std::printf("\n");
   }

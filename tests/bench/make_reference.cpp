@@ -52,6 +52,7 @@ Scene load_input_triangles(const std::string& text, const std::string& name, con
 struct Run {
   std::vector<SamplePoint> points;
   std::vector<PointEstimate> estimates;
+  std::vector<double> lit;  // per point: ReferenceTracer::lit_fraction
   double seconds = 0, noise_rel_l2 = 0;
   long long total_paths = 0;
   std::uint64_t point_seed = 1;
@@ -74,11 +75,13 @@ Run trace_points(const Scene& scene, std::vector<SamplePoint> points, const Trac
   Run run;
   run.points = std::move(points);
   run.estimates.resize(run.points.size());
+  run.lit.resize(run.points.size());
   std::atomic<int> done{0};
   const int count = static_cast<int>(run.points.size());
   const auto start = std::chrono::steady_clock::now();
   tbb::parallel_for(0, count, [&](int k) {
     run.estimates[k] = tracer.estimate(run.points[k], static_cast<std::uint64_t>(k), options);
+    run.lit[k] = tracer.lit_fraction(run.points[k]);
     const int d = ++done;
     if (progress && d % std::max(1, count / 20) == 0) {
       const std::chrono::duration<double> t = std::chrono::steady_clock::now() - start;
@@ -113,7 +116,7 @@ void write_csv(const std::string& file, const std::string& scene_path, const Sce
   std::snprintf(line, sizeof line, "# noise_rel_l2: %.5f\n# bins: %d\n# bin_edges_nm:", run.noise_rel_l2, bins);
   out << line;
   for (double e : scene.grid.edges_nm()) out << ' ' << std::setprecision(12) << e;
-  out << "\nsurface,x_m,y_m,z_m,nx,ny,nz,weight_m2,edge_m,rel_se";
+  out << "\nsurface,x_m,y_m,z_m,nx,ny,nz,weight_m2,edge_m,rel_se,lit,clear_m";
   for (int b = 0; b < bins; ++b) out << ",B" << b;
   out << '\n' << std::setprecision(9);
   const BinnedMaterials binned = bin_materials(scene);
@@ -124,6 +127,7 @@ void write_csv(const std::string& file, const std::string& scene_path, const Sce
     for (double v : {p.x.x(), p.x.y(), p.x.z(), p.n.x(), p.n.y(), p.n.z(), p.weight_m2, p.edge_m})
       out << ',' << v;
     out << ',' << (e.reflected_w_m2 > 0 ? e.standard_error / e.reflected_w_m2 : 0.0);
+    out << ',' << run.lit[k] << ',' << p.clear_m;
     const int material = scene.mesh.material(p.face);
     for (int b = 0; b < bins; ++b) out << ',' << binned.rho(material, b) * e.irradiance[b];
     out << '\n';

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/squared_distance_3.h>
 #include <Eigen/Geometry>
 #include <embree3/rtcore.h>
 #include <xmmintrin.h>
@@ -287,6 +289,38 @@ void ReferenceTracer::add_direct(PathState& s, const Eigen::Vector3d& origin,
   s.h += g * s.t * m_binned.radiance.row(mesh.material(face)).transpose();
 }
 
+double ReferenceTracer::lit_fraction(const SamplePoint& p, int per_side) const {
+  const PatchMesh& mesh = m_scene.mesh;
+  const Eigen::Vector3d origin = p.x + m_epsilon * p.n;
+  double seen = 0.0, all = 0.0;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  for (std::size_t k = 0; k < m_emitters.size(); ++k) {
+    const int face = m_emitters[k];
+    const std::array<int, 3> tri = mesh.triangle(face);
+    const Eigen::Vector3d a = mesh.point(tri[0]), e1 = mesh.point(tri[1]) - a,
+                          e2 = mesh.point(tri[2]) - a, normal = mesh.normal(face);
+    const double per_sample = m_emitter_radiance[k] * mesh.area(face) / (per_side * per_side);
+    for (int i = 0; i < per_side; ++i)
+      for (int j = 0; j < per_side; ++j) {
+        const double r = std::sqrt((i + 0.5) / per_side), v = (j + 0.5) / per_side;
+        Eigen::Vector3d w = a + r * (1.0 - v) * e1 + r * v * e2 - origin;
+        const double dist = w.norm();
+        if (!(dist > 2.0 * m_epsilon)) continue;
+        w /= dist;
+        const double cos_x = p.n.dot(w), cos_y = -normal.dot(w);
+        if (cos_x <= 0.0 || cos_y <= 0.0) continue;
+        const double g = per_sample * cos_x * cos_y / (dist * dist);
+        all += g;
+        RTCRay ray;
+        set_ray(ray, origin, w, dist - m_epsilon);
+        rtcOccluded1(m_embree->scene, &context, &ray);
+        if (!(ray.tfar < 0.0f)) seen += g;
+      }
+  }
+  return all > 0.0 ? seen / all : 0.0;
+}
+
 // One path from p: direct light at p, then cosine-weighted bounces. At a front-side hit y the
 // throughput takes rho(y) and direct light at y is added; emission met by a bounce is not (the
 // next-event estimate counts it). Russian roulette on the throughput after 3 bounces.
@@ -393,6 +427,24 @@ std::vector<Segment> boundary_edges(const PatchMesh& mesh, int s) {
   return edges;
 }
 
+/// Distance (m) from x to the nearest face of a surface other than s; inf when there is none.
+double distance_to_other_surfaces(const PatchMesh& mesh, int s, const Eigen::Vector3d& x,
+                                  const std::vector<Eigen::AlignedBox3d>& boxes) {
+  using K = CGAL::Simple_cartesian<double>;
+  const K::Point_3 q(x.x(), x.y(), x.z());
+  double best = std::numeric_limits<double>::infinity();  // squared
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    if (mesh.surface(f) == s || boxes[f].squaredExteriorDistance(x) >= best) continue;
+    const std::array<int, 3> tri = mesh.triangle(f);
+    auto point = [&](int c) {
+      const Eigen::Vector3d y = mesh.point(tri[c]);
+      return K::Point_3(y.x(), y.y(), y.z());
+    };
+    best = std::min(best, CGAL::squared_distance(q, K::Triangle_3(point(0), point(1), point(2))));
+  }
+  return std::sqrt(best);
+}
+
 double distance_to_edges(const Eigen::Vector3d& x, const std::vector<Segment>& edges) {
   double best = std::numeric_limits<double>::infinity();
   for (const Segment& e : edges) {
@@ -427,6 +479,9 @@ std::vector<SamplePoint> sample_points(const Scene& scene, const BinnedMaterials
   double total = 0;
   for (int f = 0; f < mesh.face_count(); ++f)
     if (chosen(f)) area[mesh.surface(f)] += mesh.area(f), total += mesh.area(f);
+  std::vector<Eigen::AlignedBox3d> boxes(mesh.face_count());
+  for (int f = 0; f < mesh.face_count(); ++f)
+    for (int c : mesh.triangle(f)) boxes[f].extend(mesh.point(c));
   std::vector<SamplePoint> points;
   constexpr double shrink = 0.98;  // of each stratum about its centroid: no point on an edge
   for (int s = 0; s < surfaces; ++s) {
@@ -451,6 +506,7 @@ std::vector<SamplePoint> sample_points(const Scene& scene, const BinnedMaterials
         p.x = p0 + bary.x() * e1 + bary.y() * e2;
         p.weight_m2 = mesh.area(f) / (k * k);
         p.edge_m = distance_to_edges(p.x, edges);
+        p.clear_m = distance_to_other_surfaces(mesh, s, p.x, boxes);
         points.push_back(p);
       }
     }

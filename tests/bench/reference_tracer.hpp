@@ -27,11 +27,13 @@ struct BinnedMaterials {
 };
 BinnedMaterials bin_materials(const Scene& scene);
 
-/// A point on the front side of a face, with its share of its surface's area.
+/// A point on the front side of a face, with its share of its surface's area, its distance to
+/// its surface's boundary (edge_m) and to the nearest other surface (clear_m: where another
+/// surface stands on this one, hangs over it or meets it at a corner), m; inf when none.
 struct SamplePoint {
   int face = 0, surface = 0;
   Eigen::Vector3d x, n;
-  double weight_m2 = 0, edge_m = 0;
+  double weight_m2 = 0, edge_m = 0, clear_m = 0;
 };
 
 /// Stratified, area-weighted points on every non-emitting surface (or on every surface with
@@ -69,6 +71,10 @@ class ReferenceTracer {
 
   PointEstimate estimate(const SamplePoint& p, std::uint64_t point_index,
                          const TraceOptions& options) const;
+  /// The unoccluded share of p's direct irradiance (bin sums), from per_side^2 area samples
+  /// (stratum centres, no randomness) on each emitter face, weighted by L cos cos' / d^2 dA:
+  /// 1 when every sample is seen (fully lit), 0 when none is or no emitter front faces p.
+  double lit_fraction(const SamplePoint& p, int per_side = 16) const;
   const BinnedMaterials& binned() const { return m_binned; }
   /// Distance (m) rays start off their surface along its normal, and stop short of a light.
   double epsilon_m() const { return m_epsilon; }

@@ -12,9 +12,11 @@ namespace relrad {
 
 namespace {
 
-const char* const fixed_columns[] = {"surface", "x_m",       "y_m",    "z_m",   "nx",
-                                     "ny",      "nz",        "weight_m2", "edge_m", "rel_se"};
-constexpr int fixed_column_count = 10;
+const char* const fixed_columns[] = {"surface", "x_m", "y_m",       "z_m",    "nx",     "ny",
+                                     "nz",      "weight_m2", "edge_m", "rel_se", "lit", "clear_m"};
+constexpr int base_column_count = 10;  // the columns every file has; lit and clear_m are optional
+
+int fixed_column_count(const ReferenceFile& r) { return r.has_surroundings ? 12 : 10; }
 
 // "B<b>", the column of bin b. (Not "B" + to_string(b): gcc 12 warns falsely, -Wrestrict.)
 std::string bin_column(int b) { return std::string("B").append(std::to_string(b)); }
@@ -88,9 +90,10 @@ void read_header_values(ReferenceFile& r, int column_line) {
          "noise_rel_l2 must be a number >= 0, got \"" + noise + "\"");
 }
 
-void check_columns(const ReferenceFile& r, const std::string& line, int number) {
+void check_columns(ReferenceFile& r, const std::string& line, int number) {
   const std::vector<std::string> got = split(line, ',');
-  std::vector<std::string> want(fixed_columns, fixed_columns + fixed_column_count);
+  r.has_surroundings = got.size() > base_column_count && trim(got[base_column_count]) == "lit";
+  std::vector<std::string> want(fixed_columns, fixed_columns + fixed_column_count(r));
   for (int b = 0; b < r.bins(); ++b) want.push_back(bin_column(b));
   for (std::size_t i = 0; i < want.size(); ++i)
     if (i >= got.size() || trim(got[i]) != want[i])
@@ -103,21 +106,23 @@ void check_columns(const ReferenceFile& r, const std::string& line, int number) 
 
 ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int number) {
   const std::vector<std::string> f = split(line, ',');
-  const std::size_t want = fixed_column_count + r.bins();
+  const int fixed = fixed_column_count(r);
+  const std::size_t want = fixed + r.bins();
   if (f.size() != want)
     fail(r.file, number, "expected " + std::to_string(want) + " fields, got " +
                              std::to_string(f.size()));
   std::vector<double> x(want, 0.0);
   for (std::size_t i = 1; i < want; ++i) {
-    // edge_m of a closed surface (a book, a box: no boundary edge) is "inf".
-    if (i == 8 && trim(f[i]) == "inf") {
+    // edge_m of a closed surface (a book, a box: no boundary edge) is "inf", and so is clear_m
+    // of a point with no other surface.
+    if ((i == 8 || (i == 11 && fixed == 12)) && trim(f[i]) == "inf") {
       x[i] = std::numeric_limits<double>::infinity();
       continue;
     }
     if (!to_number(f[i], x[i]))
       fail(r.file, number, "field " + std::to_string(i + 1) + " (" +
-                               (i < fixed_column_count ? std::string(fixed_columns[i])
-                                                       : bin_column(static_cast<int>(i) - fixed_column_count)) +
+                               (static_cast<int>(i) < fixed ? std::string(fixed_columns[i])
+                                                            : bin_column(static_cast<int>(i) - fixed)) +
                                ") is not a finite number: \"" + f[i] + "\"");
   }
   ReferencePoint p;
@@ -126,7 +131,8 @@ ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int nu
   p.position = {x[1], x[2], x[3]};
   p.normal = {x[4], x[5], x[6]};
   p.weight_m2 = x[7], p.edge_m = x[8], p.rel_se = x[9];
-  p.reflected = Eigen::Map<const Eigen::VectorXd>(x.data() + fixed_column_count, r.bins());
+  if (fixed == 12) p.lit = x[10], p.clear_m = x[11];
+  p.reflected = Eigen::Map<const Eigen::VectorXd>(x.data() + fixed, r.bins());
   if (p.surface.empty()) fail(r.file, number, "empty surface name");
   if (std::abs(p.normal.norm() - 1.0) > 1e-3)
     fail(r.file, number, "the normal is not a unit vector (length " +
@@ -134,6 +140,8 @@ ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int nu
   p.normal.normalize();
   if (!(p.weight_m2 > 0.0)) fail(r.file, number, "weight_m2 must be > 0");
   if (p.edge_m < 0.0 || p.rel_se < 0.0) fail(r.file, number, "edge_m and rel_se must be >= 0");
+  if (fixed == 12 && !(p.lit >= 0.0 && p.lit <= 1.0 && p.clear_m >= 0.0))
+    fail(r.file, number, "lit must be in [0, 1] and clear_m >= 0");
   if (p.reflected.minCoeff() < 0.0) fail(r.file, number, "a reflected radiosity is negative");
   return p;
 }
@@ -201,7 +209,7 @@ ReferenceFile read_reference(const std::filesystem::path& file) {
 void write_reference(const std::filesystem::path& file, const ReferenceFile& r) {
   std::ofstream out(file);
   for (const std::string& c : r.comments) out << "# " << c << '\n';
-  for (int i = 0; i < fixed_column_count; ++i) out << (i ? "," : "") << fixed_columns[i];
+  for (int i = 0; i < fixed_column_count(r); ++i) out << (i ? "," : "") << fixed_columns[i];
   for (int b = 0; b < r.bins(); ++b) out << ",B" << b;
   out << '\n';
   out.precision(9);
@@ -210,6 +218,7 @@ void write_reference(const std::filesystem::path& file, const ReferenceFile& r) 
     for (double x : {p.position.x(), p.position.y(), p.position.z(), p.normal.x(), p.normal.y(),
                      p.normal.z(), p.weight_m2, p.edge_m, p.rel_se})
       out << ',' << x;
+    if (r.has_surroundings) out << ',' << p.lit << ',' << p.clear_m;
     for (double x : p.reflected) out << ',' << x;
     out << '\n';
   }

@@ -147,13 +147,23 @@ PointValues evaluate_at_points(const SceneView& view, const ReferenceFile& r) {
   return out;
 }
 
+bool is_smooth(const ReferencePoint& p) {
+  return p.edge_m >= smooth_interior_edge_m && p.clear_m >= smooth_interior_edge_m &&
+         (p.lit == 0.0 || p.lit == 1.0);
+}
+
 double relative_l2_error(const ReferenceFile& r, const Eigen::MatrixXd& values,
                          double min_edge_m) {
+  return relative_l2_error(r, values, [&](const ReferencePoint& p) { return p.edge_m >= min_edge_m; });
+}
+
+double relative_l2_error(const ReferenceFile& r, const Eigen::MatrixXd& values,
+                         const std::function<bool(const ReferencePoint&)>& keep) {
   const Eigen::VectorXd width = r.bin_widths();
   double num = 0.0, den = 0.0;
   for (std::size_t k = 0; k < r.points.size(); ++k) {
     const ReferencePoint& p = r.points[k];
-    if (p.edge_m < min_edge_m) continue;
+    if (!keep(p)) continue;
     const Eigen::VectorXd d = values.row(k).transpose() - p.reflected;
     num += p.weight_m2 * d.cwiseProduct(d).dot(width);
     den += p.weight_m2 * p.reflected.cwiseProduct(p.reflected).dot(width);
@@ -174,8 +184,15 @@ std::vector<SurfaceBias> surface_bias(const ReferenceFile& r, const Eigen::Matri
     s.weight_m2 += p.weight_m2;
     s.reference_w_m2 += p.weight_m2 * p.reflected.dot(width);
     s.solver_w_m2 += p.weight_m2 * values.row(k).dot(width);
+    s.smooth_points += is_smooth(p);
   }
-  for (SurfaceBias& s : out) s.reference_w_m2 /= s.weight_m2, s.solver_w_m2 /= s.weight_m2;
+  for (SurfaceBias& s : out) {
+    s.reference_w_m2 /= s.weight_m2, s.solver_w_m2 /= s.weight_m2;
+    if (s.smooth_points > 0)
+      s.smooth_error = relative_l2_error(r, values, [&](const ReferencePoint& p) {
+        return p.surface == s.surface && is_smooth(p);
+      });
+  }
   return out;
 }
 

@@ -10,16 +10,20 @@
 //   # noise_rel_l2: 0.0015
 //   # bins: B
 //   # bin_edges_nm: e0 e1 ... eB
-//   surface,x_m,y_m,z_m,nx,ny,nz,weight_m2,edge_m,rel_se,B0,...,B<B-1>
-//   floor,0.1234567,0,0.2,0,1,0,1.2e-5,0.07,0.0021,0.12,0.11,0.05
+//   surface,x_m,y_m,z_m,nx,ny,nz,weight_m2,edge_m,rel_se,lit,clear_m,B0,...,B<B-1>
+//   floor,0.1234567,0,0.2,0,1,0,1.2e-5,0.07,0.0021,1,0.09,0.12,0.11,0.05
 // One row per point on a non-emitting surface: its PatchMesh surface name, position (m), front
 // normal, weight_m2 (its share of the surface's area), edge_m (distance to the nearest boundary
 // edge of its surface, m; "inf" for a closed surface, which has none), rel_se (relative
-// standard error of its bin-summed value) and the
-// reflected radiosity per bin, W m^-2 nm^-1 (bin averages, as Solution::reflected).
+// standard error of its bin-summed value), lit (the unoccluded share of its direct irradiance:
+// 1 fully lit, 0 in full shadow or facing no emitter, between in a penumbra), clear_m (distance
+// to the nearest other surface, m; "inf" when none) and the reflected radiosity per bin,
+// W m^-2 nm^-1 (bin averages, as Solution::reflected). Files without lit and clear_m (the
+// column line goes from rel_se to B0) are read too; their points have no smooth parts.
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <limits>
 #include <stdexcept>
@@ -48,6 +52,8 @@ struct ReferencePoint {
   double weight_m2 = 0.0;
   double edge_m = 0.0;
   double rel_se = 0.0;
+  double lit = std::numeric_limits<double>::quiet_NaN();      // NaN: the file has no lit column
+  double clear_m = std::numeric_limits<double>::quiet_NaN();  // NaN: the file has no clear_m
   Eigen::VectorXd reflected;  // bins, W m^-2 nm^-1
   int line = 0;               // line in the file (1-based), for messages
 };
@@ -66,6 +72,8 @@ struct ReferenceFile {
   double noise_rel_l2 = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> bin_edges_nm;
   std::vector<ReferencePoint> points;
+  /// The file has the lit and clear_m columns.
+  bool has_surroundings = false;
 
   int bins() const { return static_cast<int>(bin_edges_nm.size()) - 1; }
   /// Bin widths, nm.
@@ -115,13 +123,21 @@ struct PointValues {
 /// mesh does not have (matched exactly, or as the part after "shape:" of one mesh surface).
 PointValues evaluate_at_points(const SceneView& view, const ReferenceFile& reference);
 
-/// Points with edge_m at least this far (m) from their surface's boundary: the smooth interior.
+/// Points with edge_m at least this far (m) from their surface's boundary: the interior.
 inline constexpr double smooth_interior_edge_m = 0.05;
+
+/// A point of the smooth parts: in the interior, as far from every other surface (no contact,
+/// overlay or corner nearby), and fully lit or in full shadow (no penumbra). False when the
+/// file has no lit and clear_m columns.
+bool is_smooth(const ReferencePoint& p);
 
 /// e = sqrt(sum_k w_k sum_b width_b (S_kb - R_kb)^2 / sum_k w_k sum_b width_b R_kb^2) over the
 /// points k with edge_m >= min_edge_m (w_k = weight_m2, width_b in nm). NaN if none.
 double relative_l2_error(const ReferenceFile& reference, const Eigen::MatrixXd& values,
                          double min_edge_m = 0.0);
+/// The same over the points for which keep(point) holds.
+double relative_l2_error(const ReferenceFile& reference, const Eigen::MatrixXd& values,
+                         const std::function<bool(const ReferencePoint&)>& keep);
 
 /// Per reference surface: area-weighted means of the bin-summed value sum_b width_b B_b (W m^-2).
 struct SurfaceBias {
@@ -129,6 +145,9 @@ struct SurfaceBias {
   int points = 0;
   double weight_m2 = 0.0;
   double reference_w_m2 = 0.0, solver_w_m2 = 0.0;
+  /// relative_l2_error over the surface's smooth points (is_smooth); NaN when it has none.
+  double smooth_error = std::numeric_limits<double>::quiet_NaN();
+  int smooth_points = 0;
   double ratio() const { return solver_w_m2 / reference_w_m2; }
 };
 std::vector<SurfaceBias> surface_bias(const ReferenceFile& reference,
