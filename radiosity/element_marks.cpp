@@ -22,7 +22,8 @@ double diagonal(const PatchMesh& mesh, int f) {
 std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 std::span<const double> radiosity,
                                                 double threshold, double min_diagonal_m,
-                                                std::span<const double> within) {
+                                                std::span<const double> within,
+                                                double reference_area_m2) {
   const std::vector<std::array<int, 3>> neighbours = edge_neighbours(mesh);
   std::vector<unsigned char> marks(mesh.face_count(), 0);
   for (int f = 0; f < mesh.face_count(); ++f) {
@@ -30,6 +31,7 @@ std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
     for (int g : neighbours[f])
       if (g >= 0) jump = std::max(jump, std::abs(radiosity[f] - radiosity[g]));
     if (!within.empty()) jump = std::max(jump, within[f]);
+    if (reference_area_m2 > 0.0) jump *= std::sqrt(mesh.area(f) / reference_area_m2);
     marks[f] = jump > threshold && diagonal(mesh, f) >= min_diagonal_m;
   }
   return marks;

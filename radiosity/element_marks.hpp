@@ -19,10 +19,14 @@ class PatchMesh;
 /// itself (W m^-2, e.g. reflectance x irradiance gradient x diagonal); a face is also marked
 /// when it exceeds threshold, so a smooth falloff over a surface of one or two elements, whose
 /// neighbours show no jump, is still resolved.
+/// reference_area_m2 > 0: the jump of a face of area A counts x sqrt(A / reference_area_m2),
+/// as a constant element's share of the area-weighted L2 error is about its jump x sqrt(A):
+/// a leg's contact of a few cm^2 is not split for the jump that splits a floor's element.
 std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 std::span<const double> radiosity,
                                                 double threshold, double min_diagonal_m,
-                                                std::span<const double> within = {});
+                                                std::span<const double> within = {},
+                                                double reference_area_m2 = 0.0);
 
 /// Per face, the variation of its reflected radiosity across it, W m^-2 (the `within` of the
 /// marks above): reflectance[f] x the larger of gradient[f] (W m^-3) x its bounding-box

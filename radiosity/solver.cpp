@@ -235,6 +235,13 @@ double reference_radiosity(const Scene& scene, const BinnedScene& binned) {
   return binned.emitted_w / scene.mesh.total_area() / (1.0 - mean_reflectance(scene, binned));
 }
 
+/// The meshing's mean patch area, m^2 (elements of one patch count once).
+double mean_patch_area(const PatchMesh& mesh) {
+  int patches = 0;
+  for (int f = 0; f < mesh.face_count(); ++f) patches = std::max(patches, mesh.patch(f) + 1);
+  return patches > 0 ? mesh.total_area() / patches : 0.0;
+}
+
 /// Diagonal of the mesh's bounding box, m.
 double scene_diagonal(const PatchMesh& mesh) {
   Eigen::AlignedBox3d box;
@@ -273,9 +280,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   lo.b_reference = reference_radiosity(scene, binned);
   lo.b_ambient = lo.b_reference * mean_reflectance(scene, binned);
   if (options.area_weighted_links) {
-    int patches = 0;
-    for (int f = 0; f < n; ++f) patches = std::max(patches, mesh.patch(f) + 1);
-    lo.receiver_area_m2 = patches > 0 ? mesh.total_area() / patches : 0.0;
+    lo.receiver_area_m2 = mean_patch_area(mesh);
   }
   lo.shadow_rays = options.shadow_rays;
   lo.penumbra_rays = options.penumbra_rays;
@@ -419,7 +424,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
                            effective_reflectance(scene, binned, h));
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
           scene.mesh, bin_sums(b, binned.width), options.element_epsilon * reference_radiosity(scene, binned),
-          options.min_element_for(scene_diagonal(scene.mesh)), within);
+          options.min_element_for(scene_diagonal(scene.mesh)), within,
+          options.area_weighted_marks ? mean_patch_area(scene.mesh) : 0.0);
       const auto marked = std::count(marks.begin(), marks.end(), 1);
       if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) {
         if (!final_pass) solve_round(scene, binned, options, round + 1, b, h, report, &exits,

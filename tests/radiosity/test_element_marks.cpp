@@ -34,6 +34,24 @@ TEST(ElementMarks, JumpAcrossASharedEdgeMarksBothSides) {
       << "a jump equal to the threshold is not above it";
 }
 
+TEST(ElementMarks, AreaWeightingScalesTheJumpBySqrtOfTheAreaShare) {
+  const PatchMesh m = mesh();  // the square's two faces are 0.5 m^2 each
+  const std::vector<double> b{1.0, 3.0, 100.0};
+  const std::vector<unsigned char> none{0, 0, 0}, both{1, 1, 0};
+  // Reference area 2 m^2: the 2 W m^-2 jump counts 2 sqrt(0.25) = 1.
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 1.5, 0.0, {}, 2.0), none);
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.9, 0.0, {}, 2.0), both);
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 1.5, 0.0, {}, 0.5), both) << "the faces' own area: x 1";
+  // Reference area 0.125 m^2: faces larger than it count more, x 2.
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 3.0, 0.0, {}, 0.125), both);
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 4.0, 0.0, {}, 0.125), none);
+  // The variation inside a face is weighted too.
+  const std::vector<double> flat{1.0, 1.0, 1.0}, within{2.0, 0.0, 0.0};
+  EXPECT_EQ(mark_radiosity_jumps(m, flat, 1.5, 0.0, within, 2.0), none);
+  EXPECT_EQ(mark_radiosity_jumps(m, flat, 1.5, 0.0, within, 0.5),
+            (std::vector<unsigned char>{1, 0, 0}));
+}
+
 TEST(ElementMarks, ElementsBelowTheSmallestSizeStay) {
   const PatchMesh m = mesh();
   const std::vector<double> b{0.0, 10.0, 0.0};

@@ -120,6 +120,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::gradient_marks),
       solver_key("area_links", "0/1: small receivers take coarser links (error x sqrt(area / mean patch area))",
                  &SolverOptions::area_weighted_links),
+      solver_key("area_marks", "0/1: element jumps x sqrt(area / mean patch area)",
+                 &SolverOptions::area_weighted_marks),
       solver_key("penumbra_marks", "0/1: also split elements with partly visible links of their own",
                  &SolverOptions::penumbra_marks),
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",
