@@ -193,7 +193,8 @@ CommandAction add_solve_command(CLI::App& app) {
       ->capture_default_str();
   given["refine_jump"] = app.add_option("--refine-jump", args->solver.element_epsilon,
                  "Radiosity jump between neighbouring elements (or across one element) that "
-                 "splits them, relative to the scene's mean radiosity")
+                 "splits them, relative to the scene's mean radiosity, times sqrt(the element's "
+                 "area / the mean patch area)")
       ->check(CLI::Range(refine_jump_range.min, refine_jump_range.max))
       ->capture_default_str();
   given["min_element_m"] = app.add_option("--min-element", args->solver.min_element_m,
