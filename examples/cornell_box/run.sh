@@ -13,7 +13,7 @@ pose=(--position 0.278,0.273,-0.8 --forward 0,0,1 --up 0,1,0 --fov 39.3)
 camera=("${pose[@]}" --size 512x512 --spp 4)
 
 # The scene's 1000 patches and 3 element subdivision rounds: elements go to the shadow edges,
-# the blocks' contacts and the lamp's surroundings (about 20k elements; against the path-traced
+# the blocks' contacts and the lamp's surroundings (about 14k elements; against the path-traced
 # reference the error of what view shows is 0.012, README Accuracy).
 # Each command's report and "wrote" lines go to $out/log.txt; the progress bars (on a terminal)
 # and warnings to the terminal.

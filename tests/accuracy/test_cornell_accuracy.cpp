@@ -85,13 +85,15 @@ fs::path reference_file() {
 // reshuffles the random streams moves the error like a new seed does); the reference's noise
 // enters as sqrt(e^2 + noise^2) - e, about 2e-5 at e ~ 0.05. A solver change that lowers an
 // error should lower its bound with it.
-// Bound = seed 1's error + 3x the range. Measured with the radiosity-weighted cluster links
-// and the corrected vertex reconstruction (session 11):
+// Bound = seed 1's error + 3x the range. Measured with the radiosity-weighted cluster links,
+// the corrected vertex reconstruction (session 11) and the area-weighted element marks, against
+// the file with the lit and clear_m columns (session 12; its noise 0.00137):
 // patch_count=1000: seed 1 0.0987, seeds 0.0987-0.0996.
 constexpr double element_error_bound = 0.101;
-// patch_count=1000,refine_rounds=2 (about 9,200 elements): element values seed 1 0.0281,
-// seeds 0.0281-0.0295; what view shows seed 1 0.0125, seeds 0.0123-0.0130 (0.0164-0.0168
-// before the reconstruction's correction step).
+// patch_count=1000,refine_rounds=2 (about 6,400 elements: the area-weighted marks split
+// fewer than the 9,200 before): element values seed 1 0.0295, seeds 0.0294-0.0300 (bound by
+// the rule 0.0313); what view shows seed 1 0.0131, seeds 0.0124-0.0133 (by the rule 0.0158;
+// the bound stays at 0.015, set when it was 0.0125 at 9,200 elements).
 constexpr double refined_element_error_bound = 0.032;
 constexpr double refined_view_error_bound = 0.015;
 
