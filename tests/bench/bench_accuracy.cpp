@@ -69,7 +69,8 @@ int run_one(const std::string& reference_path, const std::string& scene_path,
   const SurfaceBias* roughest = nullptr;
   for (const SurfaceBias& b : shown)
     if (b.smooth_points > 0 && (!roughest || b.smooth_error > roughest->smooth_error)) roughest = &b;
-  std::printf("ROW\t%d\t%lld\t%.4f\t%.4f\t%.4f\t%.4f\t%s\t%.4f\t%.2f\t%.2f\t%.2f\t%d\t%d\t%d\t%lld/%lld/%lld/%lld\t%.4f\t%s %.4f\n",
+  std::printf("ROW\t%d\t%lld\t%.4f\t%.4f\t%.4f\t%.4f\t%s\t%.4f\t%.2f\t%.2f\t%.2f\t%d\t%d\t%d\t"
+              "%lld/%lld/%lld/%lld\t%.4f\t%s %.4f\n",
               solution.scene.mesh.face_count(), solution.report.links,
               relative_l2_error(reference, values.element),
               relative_l2_error(reference, values.view),
@@ -194,8 +195,8 @@ int run_all(const std::string& reference_path, const std::string& scene_path,
     const std::string found = row[12] + "/" + row[13] + "/" + row[14];
     std::printf("%7s %9s %7s %7s %7s %7s %7s %-26s %-26s %9s %8s %7s %8.1f %-8s %-22s %s\n",
                 row[1].c_str(), row[2].c_str(), row[3].c_str(), row[4].c_str(), row[5].c_str(),
-                row[6].c_str(), row[16].c_str(), worst.c_str(), row[17].c_str(), row[9].c_str(), row[10].c_str(), row[11].c_str(), child.peak_mb,
-                found.c_str(), row[15].c_str(),
+                row[6].c_str(), row[16].c_str(), worst.c_str(), row[17].c_str(), row[9].c_str(),
+                row[10].c_str(), row[11].c_str(), child.peak_mb, found.c_str(), row[15].c_str(),
                 s.empty() ? "(scene's meshing, default solver)" : s.c_str());
     std::fflush(stdout);
   }

@@ -52,7 +52,6 @@ Scene load_input_triangles(const std::string& text, const std::string& name, con
 struct Run {
   std::vector<SamplePoint> points;
   std::vector<PointEstimate> estimates;
-  std::vector<double> lit;  // per point: ReferenceTracer::lit_fraction
   double seconds = 0, noise_rel_l2 = 0;
   long long total_paths = 0;
   std::uint64_t point_seed = 1;
@@ -75,13 +74,12 @@ Run trace_points(const Scene& scene, std::vector<SamplePoint> points, const Trac
   Run run;
   run.points = std::move(points);
   run.estimates.resize(run.points.size());
-  run.lit.resize(run.points.size());
   std::atomic<int> done{0};
   const int count = static_cast<int>(run.points.size());
   const auto start = std::chrono::steady_clock::now();
   tbb::parallel_for(0, count, [&](int k) {
     run.estimates[k] = tracer.estimate(run.points[k], static_cast<std::uint64_t>(k), options);
-    run.lit[k] = tracer.lit_fraction(run.points[k]);
+    run.estimates[k].lit = tracer.lit_fraction(run.points[k]);
     const int d = ++done;
     if (progress && d % std::max(1, count / 20) == 0) {
       const std::chrono::duration<double> t = std::chrono::steady_clock::now() - start;
@@ -127,7 +125,7 @@ void write_csv(const std::string& file, const std::string& scene_path, const Sce
     for (double v : {p.x.x(), p.x.y(), p.x.z(), p.n.x(), p.n.y(), p.n.z(), p.weight_m2, p.edge_m})
       out << ',' << v;
     out << ',' << (e.reflected_w_m2 > 0 ? e.standard_error / e.reflected_w_m2 : 0.0);
-    out << ',' << run.lit[k] << ',' << p.clear_m;
+    out << ',' << e.lit << ',' << p.clear_m;
     const int material = scene.mesh.material(p.face);
     for (int b = 0; b < bins; ++b) out << ',' << binned.rho(material, b) * e.irradiance[b];
     out << '\n';

@@ -58,6 +58,8 @@ struct TraceOptions {
 struct PointEstimate {
   Eigen::ArrayXd irradiance;
   double reflected_w_m2 = 0, standard_error = 0;
+  /// ReferenceTracer::lit_fraction of the point, when its caller asks for it (make_reference).
+  double lit = 0;
 };
 
 /// The scene's triangles in an Embree scene; estimates irradiance by path tracing with

@@ -14,9 +14,13 @@ namespace {
 
 const char* const fixed_columns[] = {"surface", "x_m", "y_m",       "z_m",    "nx",     "ny",
                                      "nz",      "weight_m2", "edge_m", "rel_se", "lit", "clear_m"};
-constexpr int base_column_count = 10;  // the columns every file has; lit and clear_m are optional
+// Every file has the first base_column_count columns; lit and clear_m (the last two) are optional.
+constexpr int base_column_count = 10, all_column_count = 12;
+constexpr int edge_column = 8, clear_column = 11;
 
-int fixed_column_count(const ReferenceFile& r) { return r.has_surroundings ? 12 : 10; }
+int fixed_column_count(const ReferenceFile& r) {
+  return r.has_surroundings ? all_column_count : base_column_count;
+}
 
 // "B<b>", the column of bin b. (Not "B" + to_string(b): gcc 12 warns falsely, -Wrestrict.)
 std::string bin_column(int b) { return std::string("B").append(std::to_string(b)); }
@@ -115,7 +119,7 @@ ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int nu
   for (std::size_t i = 1; i < want; ++i) {
     // edge_m of a closed surface (a book, a box: no boundary edge) is "inf", and so is clear_m
     // of a point with no other surface.
-    if ((i == 8 || (i == 11 && fixed == 12)) && trim(f[i]) == "inf") {
+    if ((i == edge_column || (i == clear_column && r.has_surroundings)) && trim(f[i]) == "inf") {
       x[i] = std::numeric_limits<double>::infinity();
       continue;
     }
@@ -131,7 +135,7 @@ ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int nu
   p.position = {x[1], x[2], x[3]};
   p.normal = {x[4], x[5], x[6]};
   p.weight_m2 = x[7], p.edge_m = x[8], p.rel_se = x[9];
-  if (fixed == 12) p.lit = x[10], p.clear_m = x[11];
+  if (r.has_surroundings) p.lit = x[clear_column - 1], p.clear_m = x[clear_column];
   p.reflected = Eigen::Map<const Eigen::VectorXd>(x.data() + fixed, r.bins());
   if (p.surface.empty()) fail(r.file, number, "empty surface name");
   if (std::abs(p.normal.norm() - 1.0) > 1e-3)
@@ -140,7 +144,7 @@ ReferencePoint parse_row(const ReferenceFile& r, const std::string& line, int nu
   p.normal.normalize();
   if (!(p.weight_m2 > 0.0)) fail(r.file, number, "weight_m2 must be > 0");
   if (p.edge_m < 0.0 || p.rel_se < 0.0) fail(r.file, number, "edge_m and rel_se must be >= 0");
-  if (fixed == 12 && !(p.lit >= 0.0 && p.lit <= 1.0 && p.clear_m >= 0.0))
+  if (r.has_surroundings && !(p.lit >= 0.0 && p.lit <= 1.0 && p.clear_m >= 0.0))
     fail(r.file, number, "lit must be in [0, 1] and clear_m >= 0");
   if (p.reflected.minCoeff() < 0.0) fail(r.file, number, "a reflected radiosity is negative");
   return p;
