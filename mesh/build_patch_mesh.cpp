@@ -130,8 +130,9 @@ std::vector<SurfaceContacts> all_contacts(const std::vector<TriMesh>& clean,
   for (const TriMesh& m : clean) box.extend(mesh_bounds(m));
   if (box.isEmpty()) return contacts;
   const double diagonal = box.diagonal().norm(), tolerance = 1e-5 * diagonal;
+  const std::vector<Eigen::AlignedBox3d> bounds = surface_bounds(clean);
   tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {
-    contacts[s] = surface_contacts(clean, static_cast<int>(s), tolerance,
+    contacts[s] = surface_contacts(clean, bounds, static_cast<int>(s), tolerance,
                                    covering_gap_of_diagonal * diagonal);
   });
   return contacts;

@@ -16,6 +16,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <Eigen/Geometry>
 
+#include "mesh/geometric_range.hpp"
 #include "mesh/mesh_cleanup.hpp"
 
 namespace relrad {
@@ -179,7 +180,8 @@ namespace {
 /// The contact segments of the planar mesh surface among the clean surfaces, skipping clean[skip]
 /// (-1: none), as contact_segments describes.
 std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMesh>& clean,
-                                 int skip, double tolerance_m, double overlay_gap_m) {
+                                 std::span<const Eigen::AlignedBox3d> bounds, int skip,
+                                 double tolerance_m, double overlay_gap_m) {
   if (surface.n_faces() == 0 || surface.n_faces() > max_input_triangles) return {};
   const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
   if (!plane) return {};
@@ -187,9 +189,14 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
   const double cos_leave = std::cos(8.0 * std::numbers::pi / 180.0);
   // Up to the overlay gap: a box hung 1 mm under a ceiling hides the ceiling above it.
   const double near_m = std::max(tolerance_m, overlay_gap_m);
+  // Every piece kept lies within near_m of the plane and tolerance_m of a triangle: a surface
+  // whose box misses this one's grown by near_m holds none (most of a furnished room's).
+  Eigen::AlignedBox3d reach = mesh_bounds(surface);
+  reach.min().array() -= near_m;
+  reach.max().array() += near_m;
   std::vector<Segment> segments;
   for (std::size_t t = 0; t < clean.size(); ++t) {
-    if (static_cast<int>(t) == skip) continue;
+    if (static_cast<int>(t) == skip || !bounds[t].intersects(reach)) continue;
     const TriMesh& other = clean[t];
     const std::vector<unsigned char> over = overlay_faces(*plane, other, tolerance_m, overlay_gap_m);
     for (TriMesh::EdgeHandle e : other.edges()) {
@@ -311,6 +318,25 @@ bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
   return true;
 }
 
+/// CGAL's Delaunay refinement of cdt (shape bound 0.125, edges up to target_edge_m), one point
+/// at a time as CGAL's own loop inserts them, given up (false) once the triangulation holds 2
+/// max_faces more faces than before. Where close lines make the mesher grade far beyond the
+/// caller's budget (the classroom's window wall, 1 mm frames: 90k faces for a budget of 1-2k,
+/// 0.15 s each) the caller's cheaper mesh follows without that cost. The 2x leaves room for
+/// the faces the caller drops (holes of the input, outside the domain) before its max_faces
+/// check: in the bundled scenes at 3k-120k patches, every refinement given up would have
+/// failed that check.
+bool refine_graded(Cdt& cdt, double target_edge_m, long max_faces) {
+  CGAL::Delaunay_mesher_2<Cdt, Criteria> mesher(cdt, Criteria(0.125, target_edge_m));
+  mesher.init();
+  // The data structure's count (infinite faces included) is O(1); the triangulation's walks
+  // the hull.
+  const double limit = static_cast<double>(cdt.tds().number_of_faces()) + 2.0 * static_cast<double>(max_faces);
+  while (mesher.step_by_step_refine_mesh())
+    if (static_cast<double>(cdt.tds().number_of_faces()) > limit) return false;
+  return true;
+}
+
 /// The faces (with their vertices) of mesh listed in faces, as a mesh of their own. A vertex
 /// where the faces meet only at a point gets a copy per fan (OpenMesh rejects the face).
 TriMesh submesh(const TriMesh& mesh, const std::vector<TriMesh::FaceHandle>& faces) {
@@ -334,18 +360,26 @@ TriMesh submesh(const TriMesh& mesh, const std::vector<TriMesh::FaceHandle>& fac
 
 }  // namespace
 
-std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
-                                      double overlay_gap_m) {
-  return segments_of(clean[s], clean, s, tolerance_m, overlay_gap_m);
+std::vector<Eigen::AlignedBox3d> surface_bounds(const std::vector<TriMesh>& clean) {
+  std::vector<Eigen::AlignedBox3d> bounds;
+  bounds.reserve(clean.size());
+  for (const TriMesh& mesh : clean) bounds.push_back(mesh_bounds(mesh));
+  return bounds;
 }
 
-SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean, int s, double tolerance_m,
-                                 double overlay_gap_m) {
+std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
+                                      double overlay_gap_m) {
+  return segments_of(clean[s], clean, surface_bounds(clean), s, tolerance_m, overlay_gap_m);
+}
+
+SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean,
+                                 std::span<const Eigen::AlignedBox3d> bounds, int s,
+                                 double tolerance_m, double overlay_gap_m) {
   SurfaceContacts contacts;
   const TriMesh& surface = clean[s];
   if (surface.n_faces() == 0) return contacts;
   if (plane_of(surface, tolerance_m)) {
-    std::vector<Segment> segments = contact_segments(clean, s, tolerance_m, overlay_gap_m);
+    std::vector<Segment> segments = segments_of(surface, clean, bounds, s, tolerance_m, overlay_gap_m);
     if (!segments.empty()) contacts.parts.push_back({surface, std::move(segments)});
     return contacts;
   }
@@ -364,7 +398,7 @@ SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean, int s, doubl
   for (const auto& [key, faces] : planes) {
     if (static_cast<int>(faces.size()) > max_input_triangles) continue;
     TriMesh part = submesh(surface, faces);
-    std::vector<Segment> segments = segments_of(part, clean, -1, tolerance_m, overlay_gap_m);
+    std::vector<Segment> segments = segments_of(part, clean, bounds, -1, tolerance_m, overlay_gap_m);
     if (segments.empty()) continue;
     for (TriMesh::FaceHandle f : faces) in_part[f.idx()] = true;
     contacts.parts.push_back({std::move(part), std::move(segments)});
@@ -408,7 +442,7 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
   lines.insert(lines.end(), segments.begin(), segments.end());
   if (graded) {
     for (const Segment& s : lines) cdt.insert_constraint(point(s[0]), point(s[1]));
-    CGAL::refine_Delaunay_mesh_2(cdt, Criteria(0.125, target_edge_m));
+    if (!refine_graded(cdt, target_edge_m, max_faces)) return std::nullopt;
   } else {
     if (!insert_ungraded(cdt, *plane, lines, triangles, target_edge_m, max_faces)) return std::nullopt;
   }

@@ -4,9 +4,11 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "mesh/tri_mesh.hpp"
 
@@ -45,9 +47,14 @@ struct SurfaceContacts {
   TriMesh rest;
 };
 
-/// The contacts of clean surface s (see SurfaceContacts), tolerances as contact_segments.
-SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean, int s, double tolerance_m,
-                                 double overlay_gap_m = 0.0);
+/// The bounding box of each surface (m), what surface_contacts skips surfaces by.
+std::vector<Eigen::AlignedBox3d> surface_bounds(const std::vector<TriMesh>& clean);
+
+/// The contacts of clean surface s (see SurfaceContacts), tolerances as contact_segments;
+/// bounds is surface_bounds(clean).
+SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean,
+                                 std::span<const Eigen::AlignedBox3d> bounds, int s,
+                                 double tolerance_m, double overlay_gap_m = 0.0);
 
 /// Surface clean (planar) meshed by CGAL's 2D constrained Delaunay mesher with its boundary and
 /// the segments as constraints: no triangle crosses a contact line. Triangles have no angle

@@ -204,12 +204,12 @@ TEST(ContactMesh, APlaneOfASurfaceOfSeveralHasItsOwnContacts) {
   add_quad(both, {0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0});
   surfaces = {welded(both), surfaces[1]};
   EXPECT_TRUE(contact_segments(surfaces, 0, 1e-6).empty());
-  const SurfaceContacts contacts = surface_contacts(surfaces, 0, 1e-6);
+  const SurfaceContacts contacts = surface_contacts(surfaces, surface_bounds(surfaces), 0, 1e-6);
   ASSERT_EQ(contacts.parts.size(), 1u);
   EXPECT_EQ(contacts.parts[0].segments.size(), 4u);
   EXPECT_NEAR(mesh_area(contacts.parts[0].mesh), 4.0, 1e-12) << "the floor";
   EXPECT_NEAR(mesh_area(contacts.rest), 2.0, 1e-12) << "the wall";
-  EXPECT_TRUE(surface_contacts(surfaces, 1, 1e-6).parts.empty()) << "nothing stands on the box";
+  EXPECT_TRUE(surface_contacts(surfaces, surface_bounds(surfaces), 1, 1e-6).parts.empty()) << "nothing stands on the box";
 }
 
 TEST(ContactMesh, ABoxHungJustBelowTheCeilingLeavesItsOutline) {
@@ -323,6 +323,27 @@ TEST(ContactMesh, UngradedGridVisitsOnlyTheTrianglesNotTheirBoundingBox) {
   EXPECT_LT(mesh->n_faces(), 2000u);
   // With a face budget below a quarter of the grid's width in cells (1e5), it gives up.
   EXPECT_FALSE(contact_mesh(surfaces[0], contact_segments(surfaces, 0, 1e-6), 0.1, 10000, false));
+}
+
+TEST(ContactMesh, GradedMeshGivesUpAtItsBudgetAndIsTheSameBelowIt) {
+  // Two lines 1 mm apart across a 2 m floor (a frame's rail beside a reveal): CGAL's graded
+  // mesher keeps its angle bound by grading down to the 1 mm gap.
+  const std::vector<TriMesh> surfaces = room();
+  const std::vector<Segment> lines = {Segment{V(0.2, 0, 1.0), V(1.8, 0, 1.0)},
+                                      Segment{V(0.2, 0, 1.001), V(1.8, 0, 1.001)}};
+  const auto full = contact_mesh(surfaces[0], lines, 0.1, 1000000);
+  ASSERT_TRUE(full);
+  EXPECT_NEAR(mesh_area(*full), 4.0, 1e-12);
+  const long faces = static_cast<long>(full->n_faces());
+  EXPECT_GT(faces, 2000) << "graded far beyond the 800 faces of 0.1 m squares";
+  // A budget below that count fails, as it did when the mesher ran to the end first; one at it
+  // gives the same mesh, vertex for vertex.
+  EXPECT_FALSE(contact_mesh(surfaces[0], lines, 0.1, faces / 4));
+  EXPECT_FALSE(contact_mesh(surfaces[0], lines, 0.1, faces - 1));
+  const auto at = contact_mesh(surfaces[0], lines, 0.1, faces);
+  ASSERT_TRUE(at);
+  ASSERT_EQ(at->n_vertices(), full->n_vertices());
+  for (TriMesh::VertexHandle v : full->vertices()) EXPECT_EQ(at->point(v), full->point(v));
 }
 
 }  // namespace
