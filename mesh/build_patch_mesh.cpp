@@ -72,12 +72,16 @@ std::optional<TriMesh> mesh_by_parts(double target, const MeshingOptions& option
   TriMesh out, rest = contacts.rest;
   for (const ContactPart& part : contacts.parts) {
     // A plane smaller than an element (a chair leg's side where a rail meets it) would get
-    // triangles for its contact lines alone; it is meshed with the rest.
-    if (mesh_area(part.mesh) < 0.25 * target * target) {
+    // triangles for its contact lines alone; it is meshed with the rest, unless it holds a
+    // slot an emitter lights (grading lines: a window frame's side by its reveal), whose
+    // elements follow the gap's width, not the element size.
+    if (mesh_area(part.mesh) < 0.25 * target * target && part.grading.empty()) {
       append_mesh(rest, part.mesh);
       continue;
     }
-    std::optional<TriMesh> mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false);
+    std::optional<TriMesh> mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false, part.grading);
+    if (!mesh && !part.grading.empty())  // the lines without the grading
+      mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false);
     if (!mesh) return std::nullopt;
     append_mesh(out, *mesh);
   }
@@ -98,12 +102,13 @@ TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& 
     // CGAL's graded mesh where it stays within 4x of the faces of the area and of the contact
     // lines (a block on a floor); where many close lines (window frames 1 mm before the glass,
     // the legs of 60 desks and chairs) would make it grade far beyond that, the ungraded one.
-    const std::vector<Segment>& segments = contacts.parts[0].segments;
-    const double budget = 4.0 * (3.0 * mesh_area(clean) / (target * target) + segments.size());
-    if (std::optional<TriMesh> mesh = contact_mesh(clean, segments, target,
-                                                   static_cast<long>(std::min<double>(budget, grid_face_cap))))
+    const ContactPart& part = contacts.parts[0];
+    const double budget = 4.0 * (3.0 * mesh_area(clean) / (target * target) + part.segments.size() + part.grading.size());
+    if (std::optional<TriMesh> mesh = contact_mesh(clean, part.segments, target,
+                                                   static_cast<long>(std::min<double>(budget, grid_face_cap)),
+                                                   true, part.grading))
       return split_sharp_vertices(*mesh, sharp_angle_deg);
-    if (std::optional<TriMesh> mesh = contact_mesh(clean, segments, target, grid_face_cap, false))
+    if (std::optional<TriMesh> mesh = contact_mesh(clean, part.segments, target, grid_face_cap, false, part.grading))
       return split_sharp_vertices(*mesh, sharp_angle_deg);
   } else if (target > 0 && !contacts.parts.empty()) {
     if (std::optional<TriMesh> mesh = mesh_by_parts(target, options, contacts))
@@ -123,6 +128,7 @@ TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& 
 /// of a gap that narrow is below what any element resolves, so the outline is a sharp shadow
 /// line.
 std::vector<SurfaceContacts> all_contacts(const std::vector<TriMesh>& clean,
+                                          const std::vector<Surface>& surfaces,
                                           const MeshingOptions& options) {
   std::vector<SurfaceContacts> contacts(clean.size());
   if (!options.contacts) return contacts;
@@ -130,9 +136,11 @@ std::vector<SurfaceContacts> all_contacts(const std::vector<TriMesh>& clean,
   for (const TriMesh& m : clean) box.extend(mesh_bounds(m));
   if (box.isEmpty()) return contacts;
   const double diagonal = box.diagonal().norm(), tolerance = 1e-5 * diagonal;
-  const std::vector<Eigen::AlignedBox3d> bounds = surface_bounds(clean);
+  std::vector<unsigned char> emits;
+  for (const Surface& surface : surfaces) emits.push_back(surface.emits);
+  const SurfaceIndex index = surface_index(clean, std::move(emits));
   tbb::parallel_for(std::size_t{0}, clean.size(), [&](std::size_t s) {
-    contacts[s] = surface_contacts(clean, bounds, static_cast<int>(s), tolerance,
+    contacts[s] = surface_contacts(clean, index, static_cast<int>(s), tolerance,
                                    covering_gap_of_diagonal * diagonal);
   });
   return contacts;
@@ -251,7 +259,7 @@ PatchMesh build_patch_mesh(std::vector<Surface> surfaces, MeshingReport& report,
     if (surfaces[i].target_edge_m > 0 || options.patch_count <= 0)
       progress.plan(meshing_work(clean[i], surfaces[i].target_edge_m));
   }
-  const std::vector<SurfaceContacts> contacts = all_contacts(clean, options);
+  const std::vector<SurfaceContacts> contacts = all_contacts(clean, surfaces, options);
   for (std::size_t i = 0; i < n; ++i) {
     if (surfaces[i].target_edge_m <= 0 && options.patch_count > 0) {
       automatic.push_back(static_cast<int>(i));

@@ -177,11 +177,90 @@ std::vector<unsigned char> overlay_faces(const PlaneFrame& plane, const TriMesh&
 
 namespace {
 
+/// True when x lies on (or within 0 of) one of the triangles.
+bool covered_by(const Eigen::Vector2d& x, const std::vector<std::array<Eigen::Vector2d, 3>>& triangles) {
+  return std::any_of(triangles.begin(), triangles.end(), [&](const auto& t) { return distance_to_triangle(x, t) == 0.0; });
+}
+
+/// Grading lines of the mouth a -> b (2D) into the side inward (unit): the mouth moved by
+/// gap_m x 2^k, k = -1..5 (at least 4 tolerance_m), each cut to its pieces on the plane's triangles and under cover.
+void add_grading(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& inward,
+                 double gap_m, const PlaneFrame& plane,
+                 const std::vector<std::array<Eigen::Vector2d, 3>>& triangles,
+                 const std::vector<std::array<Eigen::Vector2d, 3>>& cover, double tolerance_m,
+                 std::vector<GradingLine>& out) {
+  for (int k = -1; k <= 5; ++k) {
+    const double offset = gap_m * std::ldexp(1.0, k);
+    if (!(offset >= 4.0 * tolerance_m)) continue;  // an edge that short: the range check's
+    const Eigen::Vector2d p = a + offset * inward, q = b + offset * inward;
+    for (const auto& [t0, t1] : pieces_on(p, q, triangles, tolerance_m)) {
+      const Eigen::Vector2d p1 = p + t0 * (q - p), q1 = p + t1 * (q - p);
+      for (const auto& [s0, s1] : pieces_on(p1, q1, cover, tolerance_m)) {
+        const Eigen::Vector2d from = p1 + s0 * (q1 - p1), to = p1 + s1 * (q1 - p1);
+        out.push_back({{plane.to_3d(from.x(), from.y()), plane.to_3d(to.x(), to.y())}, offset});
+      }
+    }
+  }
+}
+
+/// The grading lines that other's overlay faces (over) make on the plane (grading_lines).
+void grading_of(const TriMesh& surface, const PlaneFrame& plane,
+                const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, const TriMesh& other,
+                const std::vector<unsigned char>& over, const SurfaceIndex& index, int cover_surface,
+                int own_surface, double tolerance_m, std::vector<GradingLine>& out) {
+  std::vector<std::array<Eigen::Vector2d, 3>> cover;
+  double gap = 0.0;
+  for (TriMesh::FaceHandle f : other.faces()) {
+    if (!over[f.idx()]) continue;
+    const auto [a, b, c] = face_points(other, f);
+    cover.push_back({plane.to_2d(a), plane.to_2d(b), plane.to_2d(c)});
+    gap = std::max(gap, std::abs(plane.height(a)));
+  }
+  if (cover.empty()) return;
+  // A mouth: an edge with its inside (probed gap / 2 off its middle) on the plane and under
+  // the cover, its outside not under it.
+  auto mouth = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const Eigen::Vector2d d = b - a;
+    if (!(d.norm() > 4.0 * tolerance_m)) return;
+    // Lit by an emitter next to it: a surface other than the cover (a lamp's slot sees its
+    // back) and the plane's own, its box within 8 gaps of the mouth's middle (a slot's end,
+    // which runs from the glass into the room, is not).
+    const Eigen::Vector2d centre = (a + b) / 2;
+    const Eigen::Vector3d middle_3d = plane.to_3d(centre.x(), centre.y());
+    bool lit = false;
+    for (std::size_t e = 0; e < index.emits.size() && !lit; ++e)
+      lit = index.emits[e] && static_cast<int>(e) != cover_surface && static_cast<int>(e) != own_surface &&
+            !index.bounds[e].isEmpty() && index.bounds[e].exteriorDistance(middle_3d) <= 8.0 * gap;
+    if (!lit) return;
+    const Eigen::Vector2d normal = Eigen::Vector2d(-d.y(), d.x()).normalized(), middle = (a + b) / 2;
+    for (const double side : {1.0, -1.0}) {
+      const Eigen::Vector2d in = middle + side * 0.5 * gap * normal, out_ = middle - side * 0.5 * gap * normal;
+      if (covered_by(in, triangles) && covered_by(in, cover) && !(covered_by(out_, triangles) && covered_by(out_, cover)))
+        add_grading(a, b, side * normal, gap, plane, triangles, cover, tolerance_m, out);
+    }
+  };
+  for (TriMesh::HalfedgeHandle h : other.halfedges()) {  // the overlay's outline
+    const TriMesh::FaceHandle f = other.face_handle(h), g = other.opposite_face_handle(h);
+    const bool in_f = f.is_valid() && over[f.idx()], in_g = g.is_valid() && over[g.idx()];
+    if (!in_f || in_g) continue;
+    mouth(plane.to_2d(vertex_point(other, other.from_vertex_handle(h))),
+          plane.to_2d(vertex_point(other, other.to_vertex_handle(h))));
+  }
+  for (TriMesh::HalfedgeHandle h : surface.halfedges())  // the plane's edges under the cover
+    if (surface.is_boundary(h))
+      mouth(plane.to_2d(vertex_point(surface, surface.from_vertex_handle(h))),
+            plane.to_2d(vertex_point(surface, surface.to_vertex_handle(h))));
+}
+
 /// The contact segments of the planar mesh surface among the clean surfaces, skipping clean[skip]
-/// (-1: none), as contact_segments describes.
+/// (-1: none), as contact_segments describes; its grading lines into *grading unless null, the
+/// plane being part of clean[own] (-1: none).
 std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMesh>& clean,
-                                 std::span<const Eigen::AlignedBox3d> bounds, int skip,
-                                 double tolerance_m, double overlay_gap_m) {
+                                 const SurfaceIndex& index, int skip, double tolerance_m,
+                                 double overlay_gap_m, std::vector<GradingLine>* grading = nullptr,
+                                 int own = -1) {
+  // An emitter's own light is its emission, the same across it: no grading on it.
+  if (own >= 0 && index.emits[own]) grading = nullptr;
   if (surface.n_faces() == 0 || surface.n_faces() > max_input_triangles) return {};
   const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
   if (!plane) return {};
@@ -196,9 +275,11 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
   reach.max().array() += near_m;
   std::vector<Segment> segments;
   for (std::size_t t = 0; t < clean.size(); ++t) {
-    if (static_cast<int>(t) == skip || !bounds[t].intersects(reach)) continue;
+    if (static_cast<int>(t) == skip || !index.bounds[t].intersects(reach)) continue;
     const TriMesh& other = clean[t];
     const std::vector<unsigned char> over = overlay_faces(*plane, other, tolerance_m, overlay_gap_m);
+    if (grading)
+      grading_of(surface, *plane, triangles, other, over, index, static_cast<int>(t), own, tolerance_m, *grading);
     for (TriMesh::EdgeHandle e : other.edges()) {
       TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
       Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
@@ -318,6 +399,40 @@ bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
   return true;
 }
 
+/// The grading lines contact_mesh follows: offsets up to half of target_m, finest first,
+/// without those that run beside a line already kept (the boundary's, a contact's, a finer
+/// grading line's: within 1 degree and a quarter of their offset, over a common stretch). Two
+/// covers of one mouth, a 6 mm gap to the glass and a frame's 1 mm, made lines 0.4 um apart.
+std::vector<GradingLine> kept_grading(std::span<const GradingLine> grading, const std::vector<Segment>& lines,
+                                      const PlaneFrame& plane, double target_m) {
+  std::vector<GradingLine> sorted;
+  for (const GradingLine& g : grading)
+    if (g.offset_m <= 0.5 * target_m) sorted.push_back(g);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.offset_m < b.offset_m; });
+  std::vector<std::array<Eigen::Vector2d, 2>> taken;
+  for (const Segment& l : lines) taken.push_back({plane.to_2d(l[0]), plane.to_2d(l[1])});
+  const double cos_parallel = std::cos(std::numbers::pi / 180.0);
+  std::vector<GradingLine> kept;
+  for (const GradingLine& g : sorted) {
+    const Eigen::Vector2d a = plane.to_2d(g.line[0]), b = plane.to_2d(g.line[1]);
+    const Eigen::Vector2d u = (b - a).normalized();
+    const bool beside = std::any_of(taken.begin(), taken.end(), [&](const auto& l) {
+      const Eigen::Vector2d d = l[1] - l[0];
+      const double length = d.norm();
+      if (!(length > 0) || std::abs(u.dot(d / length)) < cos_parallel) return false;
+      const Eigen::Vector2d n(-d.y() / length, d.x() / length);
+      if (std::abs(n.dot(a - l[0])) > 0.25 * g.offset_m || std::abs(n.dot(b - l[0])) > 0.25 * g.offset_m)
+        return false;
+      const double s0 = u.dot(l[0] - a), s1 = u.dot(l[1] - a);
+      return std::max(s0, s1) > 0.0 && std::min(s0, s1) < (b - a).norm();
+    });
+    if (beside) continue;
+    kept.push_back(g);
+    taken.push_back({a, b});
+  }
+  return kept;
+}
+
 /// CGAL's Delaunay refinement of cdt (shape bound 0.125, edges up to target_edge_m), one point
 /// at a time as CGAL's own loop inserts them, given up (false) once the triangulation holds 2
 /// max_faces more faces than before. Where close lines make the mesher grade far beyond the
@@ -360,27 +475,38 @@ TriMesh submesh(const TriMesh& mesh, const std::vector<TriMesh::FaceHandle>& fac
 
 }  // namespace
 
-std::vector<Eigen::AlignedBox3d> surface_bounds(const std::vector<TriMesh>& clean) {
-  std::vector<Eigen::AlignedBox3d> bounds;
-  bounds.reserve(clean.size());
-  for (const TriMesh& mesh : clean) bounds.push_back(mesh_bounds(mesh));
-  return bounds;
+SurfaceIndex surface_index(const std::vector<TriMesh>& clean, std::vector<unsigned char> emits) {
+  SurfaceIndex index;
+  index.bounds.reserve(clean.size());
+  for (const TriMesh& mesh : clean) index.bounds.push_back(mesh_bounds(mesh));
+  emits.resize(clean.size(), 0);
+  index.emits = std::move(emits);
+  return index;
 }
 
 std::vector<Segment> contact_segments(const std::vector<TriMesh>& clean, int s, double tolerance_m,
                                       double overlay_gap_m) {
-  return segments_of(clean[s], clean, surface_bounds(clean), s, tolerance_m, overlay_gap_m);
+  return segments_of(clean[s], clean, surface_index(clean), s, tolerance_m, overlay_gap_m);
 }
 
-SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean,
-                                 std::span<const Eigen::AlignedBox3d> bounds, int s,
+std::vector<GradingLine> grading_lines(const TriMesh& surface, const std::vector<TriMesh>& clean,
+                                       const SurfaceIndex& index, int skip, double tolerance_m,
+                                       double overlay_gap_m) {
+  std::vector<GradingLine> grading;
+  segments_of(surface, clean, index, skip, tolerance_m, overlay_gap_m, &grading, skip);
+  return grading;
+}
+
+SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean, const SurfaceIndex& index, int s,
                                  double tolerance_m, double overlay_gap_m) {
   SurfaceContacts contacts;
   const TriMesh& surface = clean[s];
   if (surface.n_faces() == 0) return contacts;
   if (plane_of(surface, tolerance_m)) {
-    std::vector<Segment> segments = segments_of(surface, clean, bounds, s, tolerance_m, overlay_gap_m);
-    if (!segments.empty()) contacts.parts.push_back({surface, std::move(segments)});
+    std::vector<GradingLine> grading;
+    std::vector<Segment> segments = segments_of(surface, clean, index, s, tolerance_m, overlay_gap_m, &grading, s);
+    if (!segments.empty() || !grading.empty())
+      contacts.parts.push_back({surface, std::move(segments), std::move(grading)});
     return contacts;
   }
   // Faces grouped by plane: unit normal and offset, rounded to 1e-6 and to tolerance_m (a plane
@@ -398,10 +524,11 @@ SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean,
   for (const auto& [key, faces] : planes) {
     if (static_cast<int>(faces.size()) > max_input_triangles) continue;
     TriMesh part = submesh(surface, faces);
-    std::vector<Segment> segments = segments_of(part, clean, bounds, -1, tolerance_m, overlay_gap_m);
-    if (segments.empty()) continue;
+    std::vector<GradingLine> grading;
+    std::vector<Segment> segments = segments_of(part, clean, index, -1, tolerance_m, overlay_gap_m, &grading, s);
+    if (segments.empty() && grading.empty()) continue;
     for (TriMesh::FaceHandle f : faces) in_part[f.idx()] = true;
-    contacts.parts.push_back({std::move(part), std::move(segments)});
+    contacts.parts.push_back({std::move(part), std::move(segments), std::move(grading)});
   }
   if (contacts.parts.empty()) return contacts;
   std::vector<TriMesh::FaceHandle> rest;
@@ -412,7 +539,8 @@ SurfaceContacts surface_contacts(const std::vector<TriMesh>& clean,
 }
 
 std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segment>& segments,
-                                    double target_edge_m, long max_faces, bool graded) {
+                                    double target_edge_m, long max_faces, bool graded,
+                                    std::span<const GradingLine> grading) {
   if (!(target_edge_m > 0) || clean.n_faces() == 0 || clean.n_faces() > max_input_triangles)
     return std::nullopt;
   // Planarity to 1e-9 of the surface's size: the caller found the contacts with a tolerance.
@@ -440,6 +568,22 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
       lines.push_back({vertex_point(clean, clean.from_vertex_handle(h)),
                        vertex_point(clean, clean.to_vertex_handle(h))});
   lines.insert(lines.end(), segments.begin(), segments.end());
+  std::vector<std::array<Eigen::Vector2d, 2>> contacts_2d, grading_2d;
+  for (const Segment& c : segments) contacts_2d.push_back({plane->to_2d(c[0]), plane->to_2d(c[1])});
+  for (const GradingLine& g : kept_grading(grading, lines, *plane, target_edge_m)) {
+    lines.push_back(g.line);
+    grading_2d.push_back({plane->to_2d(g.line[0]), plane->to_2d(g.line[1])});
+  }
+  // An edge from a to b lies along one of the 2D lines (both ends within 1e-9 of the size).
+  auto along = [&](const std::vector<std::array<Eigen::Vector2d, 2>>& on, const Eigen::Vector2d& a,
+                   const Eigen::Vector2d& b) {
+    auto near = [&](const Eigen::Vector2d& x, const std::array<Eigen::Vector2d, 2>& l) {
+      const Eigen::Vector2d d = l[1] - l[0];
+      const double t = d.squaredNorm() > 0 ? std::clamp((x - l[0]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      return (x - l[0] - t * d).norm() <= 1e-9 * size;
+    };
+    return std::any_of(on.begin(), on.end(), [&](const auto& l) { return near(a, l) && near(b, l); });
+  };
   if (graded) {
     for (const Segment& s : lines) cdt.insert_constraint(point(s[0]), point(s[1]));
     if (!refine_graded(cdt, target_edge_m, max_faces)) return std::nullopt;
@@ -475,14 +619,18 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
     if (!mesh.add_face(vertex(f->vertex(0)), vertex(f->vertex(1)), vertex(f->vertex(2))).is_valid())
       return std::nullopt;
     if (static_cast<long>(mesh.n_faces()) > max_faces) return std::nullopt;
-    for (int i = 0; i < 3; ++i)
-      if (f->is_constrained(i))
-        constrained.insert(std::minmax(vertex(f->vertex(Cdt::cw(i))).idx(),
-                                       vertex(f->vertex(Cdt::ccw(i))).idx()));
+    for (int i = 0; i < 3; ++i) {
+      if (!f->is_constrained(i)) continue;
+      const Cdt::Vertex_handle u = f->vertex(Cdt::cw(i)), w = f->vertex(Cdt::ccw(i));
+      const Eigen::Vector2d a(u->point().x(), u->point().y()), b(w->point().x(), w->point().y());
+      if (!grading_2d.empty() && along(grading_2d, a, b) && !along(contacts_2d, a, b)) continue;
+      constrained.insert(std::minmax(vertex(u).idx(), vertex(w).idx()));
+    }
   }
   // Interior constrained edges are contact lines: split the vertices along them, so that the
   // vertex values (what view interpolates) do not blur the dark under a block into the lit
-  // floor beside it. The boundary's constraints are border edges, never cut.
+  // floor beside it. The boundary's constraints are border edges, never cut; grading lines are
+  // not discontinuities.
   return split_vertices_along(mesh, [&](TriMesh::EdgeHandle e) {
     const TriMesh::HalfedgeHandle h = mesh.halfedge_handle(e, 0);
     return constrained.count(std::minmax(mesh.from_vertex_handle(h).idx(),

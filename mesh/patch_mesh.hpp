@@ -19,6 +19,8 @@ struct Surface {
   TriMesh mesh;
   int material = 0;
   double target_edge_m = 0.0;
+  /// Its material emits: the slots next to it are meshed finer (contact_mesh.hpp, grading).
+  bool emits = false;
 };
 
 /// What meshing did, for `relrad check` and warnings.

@@ -204,12 +204,12 @@ TEST(ContactMesh, APlaneOfASurfaceOfSeveralHasItsOwnContacts) {
   add_quad(both, {0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0});
   surfaces = {welded(both), surfaces[1]};
   EXPECT_TRUE(contact_segments(surfaces, 0, 1e-6).empty());
-  const SurfaceContacts contacts = surface_contacts(surfaces, surface_bounds(surfaces), 0, 1e-6);
+  const SurfaceContacts contacts = surface_contacts(surfaces, surface_index(surfaces), 0, 1e-6);
   ASSERT_EQ(contacts.parts.size(), 1u);
   EXPECT_EQ(contacts.parts[0].segments.size(), 4u);
   EXPECT_NEAR(mesh_area(contacts.parts[0].mesh), 4.0, 1e-12) << "the floor";
   EXPECT_NEAR(mesh_area(contacts.rest), 2.0, 1e-12) << "the wall";
-  EXPECT_TRUE(surface_contacts(surfaces, surface_bounds(surfaces), 1, 1e-6).parts.empty()) << "nothing stands on the box";
+  EXPECT_TRUE(surface_contacts(surfaces, surface_index(surfaces), 1, 1e-6).parts.empty()) << "nothing stands on the box";
 }
 
 TEST(ContactMesh, ABoxHungJustBelowTheCeilingLeavesItsOutline) {
@@ -344,6 +344,73 @@ TEST(ContactMesh, GradedMeshGivesUpAtItsBudgetAndIsTheSameBelowIt) {
   ASSERT_TRUE(at);
   ASSERT_EQ(at->n_vertices(), full->n_vertices());
   for (TriMesh::VertexHandle v : full->vertices()) EXPECT_EQ(at->point(v), full->point(v));
+}
+
+/// A 2 m floor, a plate 1 mm above its middle metre (a frame before a reveal) and, 5 mm beside
+/// the plate's x = 0.5 edge, a strip standing on the floor: surfaces 0, 1, 2.
+std::vector<TriMesh> slot_by_a_strip() {
+  TriMesh floor, plate, strip;
+  add_quad(floor, {0, 0, 0}, {0, 0, 2}, {2, 0, 2}, {2, 0, 0});
+  add_quad(plate, {0.5, 0.001, 0.5}, {0.5, 0.001, 1.5}, {1.5, 0.001, 1.5}, {1.5, 0.001, 0.5});
+  add_quad(strip, {0.495, 0.001, 0.5}, {0.495, 0.05, 0.5}, {0.495, 0.05, 1.5}, {0.495, 0.001, 1.5});
+  return {welded(floor), welded(plate), welded(strip)};
+}
+
+TEST(ContactMesh, GradingLinesFollowTheMouthOfASlotAnEmitterLights) {
+  const std::vector<TriMesh> surfaces = slot_by_a_strip();
+  // The strip emits: the plate's outline on the floor is the slot's mouth; only its edge by the
+  // strip is lit (the other three are 0.5 m and more away). Lines at 1 mm x 1/2 ... 32 inside.
+  const auto lines = grading_lines(surfaces[0], surfaces, surface_index(surfaces, {0, 0, 1}), 0, 1e-6, 0.01);
+  ASSERT_EQ(lines.size(), 7u);
+  std::vector<double> offsets;
+  for (const GradingLine& g : lines) {
+    offsets.push_back(g.offset_m);
+    for (const V& end : g.line) {
+      EXPECT_NEAR(end.x(), 0.5 + g.offset_m, 1e-12) << "parallel to the mouth, offset inside";
+      EXPECT_EQ(end.y(), 0.0) << "in the floor's plane";
+    }
+    EXPECT_NEAR(std::abs(g.line[1].z() - g.line[0].z()), 1.0, 1e-12) << "cut to the plate";
+  }
+  std::sort(offsets.begin(), offsets.end());
+  for (std::size_t k = 0; k < offsets.size(); ++k) EXPECT_NEAR(offsets[k], 0.0005 * std::ldexp(1.0, int(k)), 1e-15);
+  EXPECT_TRUE(grading_lines(surfaces[0], surfaces, surface_index(surfaces), 0, 1e-6, 0.01).empty())
+      << "nothing emits";
+  EXPECT_TRUE(grading_lines(surfaces[0], surfaces, surface_index(surfaces, {1, 0, 1}), 0, 1e-6, 0.01).empty())
+      << "the floor emits: its light is its own";
+  EXPECT_TRUE(grading_lines(surfaces[0], surfaces, surface_index(surfaces, {0, 0, 1}), 0, 1e-6, 0.0005).empty())
+      << "the plate is farther off than the overlay gap";
+}
+
+TEST(ContactMesh, TheMeshFollowsGradingLinesWithoutSplittingAlongThem) {
+  const std::vector<TriMesh> surfaces = slot_by_a_strip();
+  const auto lines = grading_lines(surfaces[0], surfaces, surface_index(surfaces, {0, 0, 1}), 0, 1e-6, 0.01);
+  const std::vector<Segment> contacts = contact_segments(surfaces, 0, 1e-6, 0.01);
+  const auto mesh = contact_mesh(surfaces[0], contacts, 0.2, 1000000, false, lines);
+  ASSERT_TRUE(mesh);
+  EXPECT_NEAR(mesh_area(*mesh), 4.0, 1e-12);
+  // No triangle crosses a line kept (offsets up to half the 0.2 m target: all seven), and a
+  // vertex on one is not doubled (contact lines split theirs).
+  std::map<std::array<double, 3>, int> at;
+  for (TriMesh::VertexHandle v : mesh->vertices()) ++at[{mesh->point(v)[0], mesh->point(v)[1], mesh->point(v)[2]}];
+  for (const GradingLine& g : lines) {
+    const double x = g.line[0].x();
+    // Its ends lie on the plate's outline, a contact line; the lines finer than 1% of the
+    // target keep no cut point between (insert_ungraded).
+    int on = 0;
+    for (const auto& [p, n] : at) {
+      if (!(std::abs(p[0] - x) < 1e-12 && p[2] > 0.5 - 1e-9 && p[2] < 1.5 + 1e-9)) continue;
+      ++on;
+      if (p[2] > 0.5 + 1e-9 && p[2] < 1.5 - 1e-9)
+        EXPECT_EQ(n, 1) << "a vertex on the grading line at x = " << x << " was split";
+    }
+    EXPECT_GE(on, 2) << "the line at x = " << x << " has no vertices";
+    for (TriMesh::FaceHandle f : mesh->faces()) {
+      const auto p = face_points(*mesh, f);
+      const double lo = std::min({p[0].x(), p[1].x(), p[2].x()}), hi = std::max({p[0].x(), p[1].x(), p[2].x()});
+      const double z = (p[0].z() + p[1].z() + p[2].z()) / 3;
+      if (z > 0.5 && z < 1.5) EXPECT_FALSE(lo < x - 1e-12 && hi > x + 1e-12) << "a triangle crosses x = " << x;
+    }
+  }
 }
 
 }  // namespace

@@ -40,6 +40,7 @@ void SceneReader::read(const nlohmann::json& root_value, Scene& scene) {
   if (m_limits.before_meshing) m_limits.before_meshing(patches, scene.grid.bins());
   std::vector<Surface> surfaces = make_surfaces(meshing);
   if (m_checker.diagnostics().has_errors()) return;
+  for (Surface& surface : surfaces) surface.emits = scene.materials[surface.material].emission.has_value();
   check_mesh_range(surfaces);
   if (m_checker.diagnostics().has_errors()) return;
   try {
