@@ -238,8 +238,8 @@ void mesh_to_patch_count(const std::vector<TriMesh>& clean, const std::vector<in
     report.warnings.push_back("patch count " + std::to_string(options.patch_count) +
                               " not reached: the closest mesh has " +
                               std::to_string(best_count + fixed_faces) +
-                              " patches (small polygons keep two triangles each, contact lines "
-                              "need their own)");
+                              " patches (small polygons keep two triangles each; contact lines and "
+                              "the grading lines of lit slots need their own)");
 }
 
 }  // namespace

@@ -18,6 +18,8 @@
 
 #include "mesh/geometric_range.hpp"
 #include "mesh/mesh_cleanup.hpp"
+#include "mesh/plane_frame.hpp"
+#include "mesh/slot_grading.hpp"
 
 namespace relrad {
 
@@ -34,69 +36,6 @@ using Criteria = CGAL::Delaunay_mesh_size_criteria_2<Cdt>;
 /// against every input triangle (holes must stay holes).
 constexpr int max_input_triangles = 64;
 
-/// A plane with a right-handed frame (e1 x e2 = normal), for 2D coordinates in m.
-struct PlaneFrame {
-  Eigen::Vector3d origin, e1, e2, normal;
-  Eigen::Vector2d to_2d(const Eigen::Vector3d& p) const { return {(p - origin).dot(e1), (p - origin).dot(e2)}; }
-  Eigen::Vector3d to_3d(double x, double y) const { return origin + x * e1 + y * e2; }
-  double height(const Eigen::Vector3d& p) const { return (p - origin).dot(normal); }
-};
-
-/// The plane of mesh when every face normal is within 3e-5 rad of the area-weighted mean and
-/// every vertex within tolerance_m of the plane.
-std::optional<PlaneFrame> plane_of(const TriMesh& mesh, double tolerance_m) {
-  if (mesh.n_faces() == 0) return std::nullopt;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> normals;
-  for (TriMesh::FaceHandle f : mesh.faces()) {
-    const auto [a, b, c] = face_points(mesh, f);
-    normals.push_back((b - a).cross(c - a));
-    sum += normals.back();
-  }
-  PlaneFrame plane;
-  plane.normal = sum.normalized();
-  for (const Eigen::Vector3d& n : normals)
-    if (!(n.normalized().dot(plane.normal) > 1.0 - 4.5e-10)) return std::nullopt;
-  plane.origin = vertex_point(mesh, *mesh.vertices_begin());
-  for (TriMesh::VertexHandle v : mesh.vertices())
-    if (!(std::abs(plane.height(vertex_point(mesh, v))) <= tolerance_m)) return std::nullopt;
-  const Eigen::Vector3d& n = plane.normal;
-  const Eigen::Vector3d axis = std::abs(n.x()) < 0.6 ? Eigen::Vector3d::UnitX()
-                               : std::abs(n.y()) < 0.6 ? Eigen::Vector3d::UnitY()
-                                                       : Eigen::Vector3d::UnitZ();
-  plane.e1 = n.cross(axis).normalized();
-  plane.e2 = n.cross(plane.e1);
-  return plane;
-}
-
-/// The triangles of mesh in the plane's 2D coordinates.
-std::vector<std::array<Eigen::Vector2d, 3>> triangles_2d(const TriMesh& mesh, const PlaneFrame& plane) {
-  std::vector<std::array<Eigen::Vector2d, 3>> out;
-  for (TriMesh::FaceHandle f : mesh.faces()) {
-    std::array<Eigen::Vector2d, 3> t;
-    int k = 0;
-    for (TriMesh::VertexHandle v : mesh.fv_range(f)) t[k++] = plane.to_2d(vertex_point(mesh, v));
-    out.push_back(t);
-  }
-  return out;
-}
-
-/// Distance (m) from p to the triangle's interior in 2D: 0 inside or on it.
-double distance_to_triangle(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& t) {
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
-  const double orientation = cross(t[1] - t[0], t[2] - t[0]);
-  double worst = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector2d a = t[k], b = t[(k + 1) % 3];
-    const double length = (b - a).norm();
-    if (length == 0.0) continue;
-    // Signed distance outside edge a->b (positive outside for either orientation).
-    const double outside = -cross(b - a, p - a) / length * (orientation >= 0 ? 1.0 : -1.0);
-    worst = std::max(worst, outside);
-  }
-  return worst;
-}
-
 /// True when segment (p, q) (2D) lies along a boundary edge of mesh, within tolerance_m.
 bool on_boundary(const TriMesh& mesh, const PlaneFrame& plane, const Eigen::Vector2d& p,
                  const Eigen::Vector2d& q, double tolerance_m) {
@@ -112,43 +51,6 @@ bool on_boundary(const TriMesh& mesh, const PlaneFrame& plane, const Eigen::Vect
     if (off_line(p) <= tolerance_m && off_line(q) <= tolerance_m && mid >= 0.0 && mid <= 1.0) return true;
   }
   return false;
-}
-
-/// The pieces of the 2D segment p + t (q - p), t in [0, 1], that lie on the triangles (within
-/// tolerance_m of one), as merged parameter intervals: a contact line that runs past the
-/// surface's edge (a sill reaching out of its window niche along the reveal) is kept where it
-/// is on the surface.
-std::vector<std::array<double, 2>> pieces_on(const Eigen::Vector2d& p, const Eigen::Vector2d& q,
-                                             const std::vector<std::array<Eigen::Vector2d, 3>>& triangles,
-                                             double tolerance_m) {
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
-  std::vector<std::array<double, 2>> spans;
-  for (const auto& t : triangles) {
-    const double orientation = cross(t[1] - t[0], t[2] - t[0]) >= 0 ? 1.0 : -1.0;
-    double lo = 0.0, hi = 1.0;
-    for (int k = 0; k < 3 && lo <= hi; ++k) {
-      const Eigen::Vector2d a = t[k], b = t[(k + 1) % 3];
-      const double length = (b - a).norm();
-      if (length == 0.0) continue;
-      // Signed distance outside edge a->b, linear along the segment: d0 + s (d1 - d0). An end
-      // within tolerance_m counts as on the edge; an end beyond it is cut at the edge itself,
-      // so that no piece ends outside the surface.
-      const double d0 = -cross(b - a, p - a) / length * orientation;
-      const double d1 = -cross(b - a, q - a) / length * orientation;
-      if (d0 > tolerance_m && d1 > tolerance_m) hi = -1.0;
-      else if (d0 > tolerance_m) lo = std::max(lo, d1 < 0 ? d0 / (d0 - d1) : 1.0);
-      else if (d1 > tolerance_m) hi = std::min(hi, d0 < 0 ? d0 / (d0 - d1) : 0.0);
-    }
-    if (lo <= hi) spans.push_back({lo, hi});
-  }
-  std::sort(spans.begin(), spans.end());
-  const double length = (q - p).norm(), join = length > 0 ? tolerance_m / length : 1.0;
-  std::vector<std::array<double, 2>> merged;
-  for (const auto& span : spans)
-    if (!merged.empty() && span[0] <= merged.back()[1] + join) merged.back()[1] = std::max(merged.back()[1], span[1]);
-    else merged.push_back(span);
-  std::erase_if(merged, [&](const auto& m) { return (m[1] - m[0]) * length <= tolerance_m; });
-  return merged;
 }
 
 /// Overlay faces of other: parallel to the plane (within 1 degree), every vertex more than
@@ -177,81 +79,6 @@ std::vector<unsigned char> overlay_faces(const PlaneFrame& plane, const TriMesh&
 
 namespace {
 
-/// True when x lies on (or within 0 of) one of the triangles.
-bool covered_by(const Eigen::Vector2d& x, const std::vector<std::array<Eigen::Vector2d, 3>>& triangles) {
-  return std::any_of(triangles.begin(), triangles.end(), [&](const auto& t) { return distance_to_triangle(x, t) == 0.0; });
-}
-
-/// Grading lines of the mouth a -> b (2D) into the side inward (unit): the mouth moved by
-/// gap_m x 2^k, k = -1..5 (at least 4 tolerance_m), each cut to its pieces on the plane's triangles and under cover.
-void add_grading(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& inward,
-                 double gap_m, const PlaneFrame& plane,
-                 const std::vector<std::array<Eigen::Vector2d, 3>>& triangles,
-                 const std::vector<std::array<Eigen::Vector2d, 3>>& cover, double tolerance_m,
-                 std::vector<GradingLine>& out) {
-  for (int k = -1; k <= 5; ++k) {
-    const double offset = gap_m * std::ldexp(1.0, k);
-    if (!(offset >= 4.0 * tolerance_m)) continue;  // an edge that short: the range check's
-    const Eigen::Vector2d p = a + offset * inward, q = b + offset * inward;
-    for (const auto& [t0, t1] : pieces_on(p, q, triangles, tolerance_m)) {
-      const Eigen::Vector2d p1 = p + t0 * (q - p), q1 = p + t1 * (q - p);
-      for (const auto& [s0, s1] : pieces_on(p1, q1, cover, tolerance_m)) {
-        const Eigen::Vector2d from = p1 + s0 * (q1 - p1), to = p1 + s1 * (q1 - p1);
-        out.push_back({{plane.to_3d(from.x(), from.y()), plane.to_3d(to.x(), to.y())}, offset});
-      }
-    }
-  }
-}
-
-/// The grading lines that other's overlay faces (over) make on the plane (grading_lines).
-void grading_of(const TriMesh& surface, const PlaneFrame& plane,
-                const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, const TriMesh& other,
-                const std::vector<unsigned char>& over, const SurfaceIndex& index, int cover_surface,
-                int own_surface, double tolerance_m, std::vector<GradingLine>& out) {
-  std::vector<std::array<Eigen::Vector2d, 3>> cover;
-  double gap = 0.0;
-  for (TriMesh::FaceHandle f : other.faces()) {
-    if (!over[f.idx()]) continue;
-    const auto [a, b, c] = face_points(other, f);
-    cover.push_back({plane.to_2d(a), plane.to_2d(b), plane.to_2d(c)});
-    gap = std::max(gap, std::abs(plane.height(a)));
-  }
-  if (cover.empty()) return;
-  // A mouth: an edge with its inside (probed gap / 2 off its middle) on the plane and under
-  // the cover, its outside not under it.
-  auto mouth = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const Eigen::Vector2d d = b - a;
-    if (!(d.norm() > 4.0 * tolerance_m)) return;
-    // Lit by an emitter next to it: a surface other than the cover (a lamp's slot sees its
-    // back) and the plane's own, its box within 8 gaps of the mouth's middle (a slot's end,
-    // which runs from the glass into the room, is not).
-    const Eigen::Vector2d centre = (a + b) / 2;
-    const Eigen::Vector3d middle_3d = plane.to_3d(centre.x(), centre.y());
-    bool lit = false;
-    for (std::size_t e = 0; e < index.emits.size() && !lit; ++e)
-      lit = index.emits[e] && static_cast<int>(e) != cover_surface && static_cast<int>(e) != own_surface &&
-            !index.bounds[e].isEmpty() && index.bounds[e].exteriorDistance(middle_3d) <= 8.0 * gap;
-    if (!lit) return;
-    const Eigen::Vector2d normal = Eigen::Vector2d(-d.y(), d.x()).normalized(), middle = (a + b) / 2;
-    for (const double side : {1.0, -1.0}) {
-      const Eigen::Vector2d in = middle + side * 0.5 * gap * normal, out_ = middle - side * 0.5 * gap * normal;
-      if (covered_by(in, triangles) && covered_by(in, cover) && !(covered_by(out_, triangles) && covered_by(out_, cover)))
-        add_grading(a, b, side * normal, gap, plane, triangles, cover, tolerance_m, out);
-    }
-  };
-  for (TriMesh::HalfedgeHandle h : other.halfedges()) {  // the overlay's outline
-    const TriMesh::FaceHandle f = other.face_handle(h), g = other.opposite_face_handle(h);
-    const bool in_f = f.is_valid() && over[f.idx()], in_g = g.is_valid() && over[g.idx()];
-    if (!in_f || in_g) continue;
-    mouth(plane.to_2d(vertex_point(other, other.from_vertex_handle(h))),
-          plane.to_2d(vertex_point(other, other.to_vertex_handle(h))));
-  }
-  for (TriMesh::HalfedgeHandle h : surface.halfedges())  // the plane's edges under the cover
-    if (surface.is_boundary(h))
-      mouth(plane.to_2d(vertex_point(surface, surface.from_vertex_handle(h))),
-            plane.to_2d(vertex_point(surface, surface.to_vertex_handle(h))));
-}
-
 /// The contact segments of the planar mesh surface among the clean surfaces, skipping clean[skip]
 /// (-1: none), as contact_segments describes; its grading lines into *grading unless null, the
 /// plane being part of clean[own] (-1: none).
@@ -261,6 +88,7 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
                                  int own = -1) {
   // An emitter's own light is its emission, the same across it: no grading on it.
   if (own >= 0 && index.emits[own]) grading = nullptr;
+
   if (surface.n_faces() == 0 || surface.n_faces() > max_input_triangles) return {};
   const std::optional<PlaneFrame> plane = plane_of(surface, tolerance_m);
   if (!plane) return {};
@@ -278,8 +106,13 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
     if (static_cast<int>(t) == skip || !index.bounds[t].intersects(reach)) continue;
     const TriMesh& other = clean[t];
     const std::vector<unsigned char> over = overlay_faces(*plane, other, tolerance_m, overlay_gap_m);
-    if (grading)
-      grading_of(surface, *plane, triangles, other, over, index, static_cast<int>(t), own, tolerance_m, *grading);
+    if (grading) {
+      slot_grading(surface, *plane, triangles, other, over, index, static_cast<int>(t), own, tolerance_m, *grading);
+      if (grading->size() > max_grading_lines) {  // none, then
+        grading->clear();
+        grading = nullptr;
+      }
+    }
     for (TriMesh::EdgeHandle e : other.edges()) {
       TriMesh::HalfedgeHandle h = other.halfedge_handle(e, 0);
       Eigen::Vector3d p = vertex_point(other, other.from_vertex_handle(h)), q = vertex_point(other, other.to_vertex_handle(h));
@@ -324,7 +157,7 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
 /// contact may be thin, and their number is about twice area / target^2 plus the lines' pieces.
 /// false (nothing inserted) when the pieces or the grid cells visited would exceed 4 max_points.
 bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segment>& lines,
-                     const std::vector<std::array<Eigen::Vector2d, 3>>& triangles, double target_m,
+                     const Triangles2d& triangles, double target_m,
                      long max_points) {
   const auto distance = [](const Eigen::Vector2d& x, const std::array<Eigen::Vector2d, 2>& s) {
     const Eigen::Vector2d d = s[1] - s[0];
@@ -397,40 +230,6 @@ bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
     cdt.insert_constraint(Kernel::Point_2(p.x(), p.y()), Kernel::Point_2(q.x(), q.y()));
   cdt.insert(points.begin(), points.end());
   return true;
-}
-
-/// The grading lines contact_mesh follows: offsets up to half of target_m, finest first,
-/// without those that run beside a line already kept (the boundary's, a contact's, a finer
-/// grading line's: within 1 degree and a quarter of their offset, over a common stretch). Two
-/// covers of one mouth, a 6 mm gap to the glass and a frame's 1 mm, made lines 0.4 um apart.
-std::vector<GradingLine> kept_grading(std::span<const GradingLine> grading, const std::vector<Segment>& lines,
-                                      const PlaneFrame& plane, double target_m) {
-  std::vector<GradingLine> sorted;
-  for (const GradingLine& g : grading)
-    if (g.offset_m <= 0.5 * target_m) sorted.push_back(g);
-  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.offset_m < b.offset_m; });
-  std::vector<std::array<Eigen::Vector2d, 2>> taken;
-  for (const Segment& l : lines) taken.push_back({plane.to_2d(l[0]), plane.to_2d(l[1])});
-  const double cos_parallel = std::cos(std::numbers::pi / 180.0);
-  std::vector<GradingLine> kept;
-  for (const GradingLine& g : sorted) {
-    const Eigen::Vector2d a = plane.to_2d(g.line[0]), b = plane.to_2d(g.line[1]);
-    const Eigen::Vector2d u = (b - a).normalized();
-    const bool beside = std::any_of(taken.begin(), taken.end(), [&](const auto& l) {
-      const Eigen::Vector2d d = l[1] - l[0];
-      const double length = d.norm();
-      if (!(length > 0) || std::abs(u.dot(d / length)) < cos_parallel) return false;
-      const Eigen::Vector2d n(-d.y() / length, d.x() / length);
-      if (std::abs(n.dot(a - l[0])) > 0.25 * g.offset_m || std::abs(n.dot(b - l[0])) > 0.25 * g.offset_m)
-        return false;
-      const double s0 = u.dot(l[0] - a), s1 = u.dot(l[1] - a);
-      return std::max(s0, s1) > 0.0 && std::min(s0, s1) < (b - a).norm();
-    });
-    if (beside) continue;
-    kept.push_back(g);
-    taken.push_back({a, b});
-  }
-  return kept;
 }
 
 /// CGAL's Delaunay refinement of cdt (shape bound 0.125, edges up to target_edge_m), one point
