@@ -400,15 +400,18 @@ TEST(ContactMesh, TheMeshFollowsGradingLinesWithoutSplittingAlongThem) {
     for (const auto& [p, n] : at) {
       if (!(std::abs(p[0] - x) < 1e-12 && p[2] > 0.5 - 1e-9 && p[2] < 1.5 + 1e-9)) continue;
       ++on;
-      if (p[2] > 0.5 + 1e-9 && p[2] < 1.5 - 1e-9)
+      if (p[2] > 0.5 + 1e-9 && p[2] < 1.5 - 1e-9) {
         EXPECT_EQ(n, 1) << "a vertex on the grading line at x = " << x << " was split";
+      }
     }
     EXPECT_GE(on, 2) << "the line at x = " << x << " has no vertices";
     for (TriMesh::FaceHandle f : mesh->faces()) {
       const auto p = face_points(*mesh, f);
       const double lo = std::min({p[0].x(), p[1].x(), p[2].x()}), hi = std::max({p[0].x(), p[1].x(), p[2].x()});
       const double z = (p[0].z() + p[1].z() + p[2].z()) / 3;
-      if (z > 0.5 && z < 1.5) EXPECT_FALSE(lo < x - 1e-12 && hi > x + 1e-12) << "a triangle crosses x = " << x;
+      if (z > 0.5 && z < 1.5) {
+        EXPECT_FALSE(lo < x - 1e-12 && hi > x + 1e-12) << "a triangle crosses x = " << x;
+      }
     }
   }
 }
