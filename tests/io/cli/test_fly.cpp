@@ -233,9 +233,10 @@ TEST_F(FlyCli, ShardsGiveBitwiseTheFilesOfOneRun) {
     const CliRun r = relrad("fly " + solution() + " " + path() + common + shards.string() +
                             " --frames " + range);
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    if (std::string(range) == "40:50")  // not silent: it says which frames exist
+    if (std::string(range) == "40:50") {  // not silent: it says which frames exist
       EXPECT_NE(r.output.find("the path has 30 frames, 0:30): nothing to render"), std::string::npos)
           << r.output;
+    }
   }
   const auto a = folder(one), b = folder(shards);
   ASSERT_EQ(a.size(), b.size());
