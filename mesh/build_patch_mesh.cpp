@@ -64,6 +64,15 @@ void append_mesh(TriMesh& into, const TriMesh& from) {
 TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& options,
                      const SurfaceContacts& contacts);
 
+/// The part meshed along its lines without CGAL's grading (contact_mesh.hpp), and along its
+/// grading lines; without the grading lines when that fails, so that the contact lines stay.
+std::optional<TriMesh> ungraded_contact_mesh(const ContactPart& part, double target) {
+  if (std::optional<TriMesh> mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false, part.grading))
+    return mesh;
+  if (part.grading.empty()) return std::nullopt;
+  return contact_mesh(part.mesh, part.segments, target, grid_face_cap, false);
+}
+
 /// A surface of several planes with contact lines in some: each such plane meshed along its
 /// lines (contact_mesh.hpp), the other faces as a surface without contacts. nullopt when a
 /// plane's constrained mesh fails (the caller meshes the surface whole).
@@ -79,9 +88,7 @@ std::optional<TriMesh> mesh_by_parts(double target, const MeshingOptions& option
       append_mesh(rest, part.mesh);
       continue;
     }
-    std::optional<TriMesh> mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false, part.grading);
-    if (!mesh && !part.grading.empty())  // the lines without the grading
-      mesh = contact_mesh(part.mesh, part.segments, target, grid_face_cap, false);
+    std::optional<TriMesh> mesh = ungraded_contact_mesh(part, target);
     if (!mesh) return std::nullopt;
     append_mesh(out, *mesh);
   }
@@ -108,7 +115,7 @@ TriMesh mesh_surface(const TriMesh& clean, double target, const MeshingOptions& 
                                                    static_cast<long>(std::min<double>(budget, grid_face_cap)),
                                                    true, part.grading))
       return split_sharp_vertices(*mesh, sharp_angle_deg);
-    if (std::optional<TriMesh> mesh = contact_mesh(clean, part.segments, target, grid_face_cap, false, part.grading))
+    if (std::optional<TriMesh> mesh = ungraded_contact_mesh(part, target))
       return split_sharp_vertices(*mesh, sharp_angle_deg);
   } else if (target > 0 && !contacts.parts.empty()) {
     if (std::optional<TriMesh> mesh = mesh_by_parts(target, options, contacts))

@@ -159,12 +159,7 @@ std::vector<Segment> segments_of(const TriMesh& surface, const std::vector<TriMe
 bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segment>& lines,
                      const Triangles2d& triangles, double target_m,
                      long max_points) {
-  const auto distance = [](const Eigen::Vector2d& x, const std::array<Eigen::Vector2d, 2>& s) {
-    const Eigen::Vector2d d = s[1] - s[0];
-    const double t = d.squaredNorm() > 0 ? std::clamp((x - s[0]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-    return (x - s[0] - t * d).norm();
-  };
-  std::vector<std::array<Eigen::Vector2d, 2>> whole;
+  std::vector<Segment2d> whole;
   Eigen::AlignedBox2d box;
   for (const Segment& s : lines) {
     whole.push_back({plane.to_2d(s[0]), plane.to_2d(s[1])});
@@ -174,7 +169,7 @@ bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
   if (box.isEmpty()) return false;
   // A cut point within 1% of target_m of another line would make an edge as short as that
   // distance where the lines' crossing lands next to it: it is left out.
-  std::vector<std::array<Eigen::Vector2d, 2>> pieces;
+  std::vector<Segment2d> pieces;
   for (std::size_t i = 0; i < whole.size(); ++i) {
     const auto [a, b] = whole[i];
     const double count = std::ceil((b - a).norm() / target_m);
@@ -184,7 +179,7 @@ bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
     for (int k = 1; k <= n; ++k) {
       const Eigen::Vector2d to = k == n ? b : Eigen::Vector2d(a + (b - a) * (double(k) / n));
       if (k < n && std::any_of(whole.begin(), whole.end(), [&](const auto& other) {
-            return &other != &whole[i] && distance(to, other) < 0.01 * target_m;
+            return &other != &whole[i] && distance_to_segment(to, other) < 0.01 * target_m;
           }))
         continue;
       pieces.push_back({from, to});
@@ -222,7 +217,7 @@ bool insert_ungraded(Cdt& cdt, const PlaneFrame& plane, const std::vector<Segmen
     if (std::none_of(triangles.begin(), triangles.end(),
                      [&](const auto& t) { return distance_to_triangle(x, t) == 0.0; }))
       continue;
-    if (std::any_of(pieces.begin(), pieces.end(), [&](const auto& s) { return distance(x, s) < target_m / 3; }))
+    if (std::any_of(pieces.begin(), pieces.end(), [&](const auto& s) { return distance_to_segment(x, s) < target_m / 3; }))
       continue;
     points.emplace_back(x.x(), x.y());
   }
@@ -367,21 +362,18 @@ std::optional<TriMesh> contact_mesh(const TriMesh& clean, const std::vector<Segm
       lines.push_back({vertex_point(clean, clean.from_vertex_handle(h)),
                        vertex_point(clean, clean.to_vertex_handle(h))});
   lines.insert(lines.end(), segments.begin(), segments.end());
-  std::vector<std::array<Eigen::Vector2d, 2>> contacts_2d, grading_2d;
-  for (const Segment& c : segments) contacts_2d.push_back({plane->to_2d(c[0]), plane->to_2d(c[1])});
+  std::vector<Segment2d> contacts_2d, grading_2d;
   for (const GradingLine& g : kept_grading(grading, lines, *plane, target_edge_m)) {
     lines.push_back(g.line);
     grading_2d.push_back({plane->to_2d(g.line[0]), plane->to_2d(g.line[1])});
   }
+  if (!grading_2d.empty())
+    for (const Segment& c : segments) contacts_2d.push_back({plane->to_2d(c[0]), plane->to_2d(c[1])});
   // An edge from a to b lies along one of the 2D lines (both ends within 1e-9 of the size).
-  auto along = [&](const std::vector<std::array<Eigen::Vector2d, 2>>& on, const Eigen::Vector2d& a,
-                   const Eigen::Vector2d& b) {
-    auto near = [&](const Eigen::Vector2d& x, const std::array<Eigen::Vector2d, 2>& l) {
-      const Eigen::Vector2d d = l[1] - l[0];
-      const double t = d.squaredNorm() > 0 ? std::clamp((x - l[0]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-      return (x - l[0] - t * d).norm() <= 1e-9 * size;
-    };
-    return std::any_of(on.begin(), on.end(), [&](const auto& l) { return near(a, l) && near(b, l); });
+  auto along = [&](const std::vector<Segment2d>& on, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return std::any_of(on.begin(), on.end(), [&](const Segment2d& l) {
+      return distance_to_segment(a, l) <= 1e-9 * size && distance_to_segment(b, l) <= 1e-9 * size;
+    });
   };
   if (graded) {
     for (const Segment& s : lines) cdt.insert_constraint(point(s[0]), point(s[1]));

@@ -10,6 +10,13 @@
 
 namespace relrad {
 
+namespace {
+
+/// The z of u x v (2D).
+double cross(const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); }
+
+}  // namespace
+
 std::optional<PlaneFrame> plane_of(const TriMesh& mesh, double tolerance_m) {
   if (mesh.n_faces() == 0) return std::nullopt;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -47,7 +54,6 @@ Triangles2d triangles_2d(const TriMesh& mesh, const PlaneFrame& plane) {
 }
 
 double distance_to_triangle(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& t) {
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
   const double orientation = cross(t[1] - t[0], t[2] - t[0]);
   double worst = 0.0;
   for (int k = 0; k < 3; ++k) {
@@ -62,9 +68,7 @@ double distance_to_triangle(const Eigen::Vector2d& p, const std::array<Eigen::Ve
 }
 
 std::vector<std::array<double, 2>> pieces_on(const Eigen::Vector2d& p, const Eigen::Vector2d& q,
-                                             const Triangles2d& triangles,
-                                             double tolerance_m) {
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+                                             const Triangles2d& triangles, double tolerance_m) {
   std::vector<std::array<double, 2>> spans;
   for (const auto& t : triangles) {
     const double orientation = cross(t[1] - t[0], t[2] - t[0]) >= 0 ? 1.0 : -1.0;
@@ -92,6 +96,12 @@ std::vector<std::array<double, 2>> pieces_on(const Eigen::Vector2d& p, const Eig
     else merged.push_back(span);
   std::erase_if(merged, [&](const auto& m) { return (m[1] - m[0]) * length <= tolerance_m; });
   return merged;
+}
+
+double distance_to_segment(const Eigen::Vector2d& x, const Segment2d& s) {
+  const Eigen::Vector2d d = s[1] - s[0];
+  const double t = d.squaredNorm() > 0 ? std::clamp((x - s[0]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (x - s[0] - t * d).norm();
 }
 
 bool covered_by(const Eigen::Vector2d& x, const Triangles2d& triangles) {

@@ -15,6 +15,9 @@ namespace relrad {
 /// Triangles in a plane's 2D coordinates (m).
 using Triangles2d = std::vector<std::array<Eigen::Vector2d, 3>>;
 
+/// A straight segment in a plane's 2D coordinates (m).
+using Segment2d = std::array<Eigen::Vector2d, 2>;
+
 /// A plane with a right-handed frame (e1 x e2 = normal), for 2D coordinates in m.
 struct PlaneFrame {
   Eigen::Vector3d origin, e1, e2, normal;
@@ -32,6 +35,9 @@ Triangles2d triangles_2d(const TriMesh& mesh, const PlaneFrame& plane);
 
 /// Distance (m) from p to the triangle's interior in 2D: 0 inside or on it.
 double distance_to_triangle(const Eigen::Vector2d& p, const std::array<Eigen::Vector2d, 3>& t);
+
+/// Distance (m) from x to the segment s in 2D.
+double distance_to_segment(const Eigen::Vector2d& x, const Segment2d& s);
 
 /// True when x lies on one of the triangles (distance 0).
 bool covered_by(const Eigen::Vector2d& x, const Triangles2d& triangles);

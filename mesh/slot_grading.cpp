@@ -47,21 +47,26 @@ void slot_grading(const TriMesh& surface, const PlaneFrame& plane, const Triangl
     gap = std::max(gap, std::abs(plane.height(a)));
   }
   if (cover.empty() || cover.size() > max_cover_faces) return;
+  // The emitters that can light a mouth: surfaces other than the cover (a lamp's slot sees its
+  // back) and the plane's own.
+  std::vector<Eigen::AlignedBox3d> emitters;
+  for (std::size_t e = 0; e < index.emits.size(); ++e)
+    if (index.emits[e] && static_cast<int>(e) != cover_surface && static_cast<int>(e) != own_surface &&
+        !index.bounds[e].isEmpty())
+      emitters.push_back(index.bounds[e]);
+  if (emitters.empty()) return;
   // A mouth: an edge with its inside (probed gap / 2 off its middle) on the plane and under
   // the cover, its outside not under it.
   auto mouth = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     const Eigen::Vector2d d = b - a;
     if (!(d.norm() > 4.0 * tolerance_m)) return;
-    // Lit by an emitter next to it: a surface other than the cover (a lamp's slot sees its
-    // back) and the plane's own, its box within 8 gaps of the mouth's middle (a slot's end,
+    // Lit by an emitter next to it: its box within 8 gaps of the mouth's middle (a slot's end,
     // which runs from the glass into the room, is not).
     const Eigen::Vector2d middle = (a + b) / 2;
     const Eigen::Vector3d middle_3d = plane.to_3d(middle.x(), middle.y());
-    bool lit = false;
-    for (std::size_t e = 0; e < index.emits.size() && !lit; ++e)
-      lit = index.emits[e] && static_cast<int>(e) != cover_surface && static_cast<int>(e) != own_surface &&
-            !index.bounds[e].isEmpty() && index.bounds[e].exteriorDistance(middle_3d) <= 8.0 * gap;
-    if (!lit) return;
+    if (std::none_of(emitters.begin(), emitters.end(),
+                     [&](const Eigen::AlignedBox3d& box) { return box.exteriorDistance(middle_3d) <= 8.0 * gap; }))
+      return;
     const Eigen::Vector2d normal = Eigen::Vector2d(-d.y(), d.x()).normalized();
     auto in_slot = [&](const Eigen::Vector2d& x) { return covered_by(x, triangles) && covered_by(x, cover); };
     for (const double side : {1.0, -1.0})
@@ -87,7 +92,7 @@ std::vector<GradingLine> kept_grading(std::span<const GradingLine> grading, cons
   for (const GradingLine& g : grading)
     if (g.offset_m <= 0.5 * target_m) sorted.push_back(g);
   std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.offset_m < b.offset_m; });
-  std::vector<std::array<Eigen::Vector2d, 2>> taken;
+  std::vector<Segment2d> taken;
   for (const Segment& l : lines) taken.push_back({plane.to_2d(l[0]), plane.to_2d(l[1])});
   const double cos_parallel = std::cos(std::numbers::pi / 180.0);
   std::vector<GradingLine> kept;
