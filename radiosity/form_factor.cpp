@@ -7,6 +7,7 @@
 
 #include "mesh/patch_mesh.hpp"
 #include "mesh/ray_engine.hpp"
+#include "radiosity/angle.hpp"
 
 namespace relrad {
 
@@ -71,7 +72,7 @@ double point_triangle_form_factor(const Eigen::Vector3d& p, const Eigen::Vector3
     const Eigen::Vector3d c = a.cross(b);
     const double cn = c.norm();
     if (cn <= 0.0) continue;
-    const double gamma = std::atan2(cn, a.dot(b));
+    const double gamma = angle_atan2(cn, a.dot(b));
     sum += gamma * n.dot(c) / cn;
   }
   return std::max(0.0, -sum / (2.0 * std::numbers::pi));
