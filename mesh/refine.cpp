@@ -180,4 +180,26 @@ RefinedMesh refine_marked(const PatchMesh& mesh, std::span<const unsigned char> 
   return out;
 }
 
+RefinedMesh refine_levels(const PatchMesh& mesh, std::span<const unsigned char> levels) {
+  if (std::all_of(levels.begin(), levels.end(), [](unsigned char l) { return l <= 1; }))
+    return refine_marked(mesh, levels);
+  RefinedMesh out{mesh, std::vector<int>(mesh.face_count())};
+  for (int f = 0; f < mesh.face_count(); ++f) out.parent[f] = f;
+  std::vector<unsigned char> left(levels.begin(), levels.end());
+  // Each pass takes one split off every face that has any left, so at most max(levels) passes.
+  while (std::any_of(left.begin(), left.end(), [](unsigned char l) { return l > 0; })) {
+    RefinedMesh next = refine_marked(out.mesh, left);
+    std::vector<unsigned char> next_left(next.parent.size());
+    std::vector<int> next_parent(next.parent.size());
+    for (std::size_t k = 0; k < next.parent.size(); ++k) {
+      const unsigned char l = left[next.parent[k]];
+      next_left[k] = l > 0 ? static_cast<unsigned char>(l - 1) : 0;
+      next_parent[k] = out.parent[next.parent[k]];
+    }
+    out = {std::move(next.mesh), std::move(next_parent)};
+    left = std::move(next_left);
+  }
+  return out;
+}
+
 }  // namespace relrad

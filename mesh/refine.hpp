@@ -31,4 +31,8 @@ std::vector<std::array<int, 3>> edge_neighbours(const PatchMesh& mesh);
 /// Deterministic: faces and vertices come out in an order fixed by the input alone.
 RefinedMesh refine_marked(const PatchMesh& mesh, std::span<const unsigned char> marked);
 
+/// Split every face levels[f] times (0: not at all): refine_marked repeated, each time on the
+/// children of the faces that still have splits left; parent maps to the faces of `mesh`.
+RefinedMesh refine_levels(const PatchMesh& mesh, std::span<const unsigned char> levels);
+
 }  // namespace relrad

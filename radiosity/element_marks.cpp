@@ -23,7 +23,7 @@ std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 std::span<const double> radiosity,
                                                 double threshold, double min_diagonal_m,
                                                 std::span<const double> within,
-                                                double reference_area_m2) {
+                                                double reference_area_m2, int max_levels) {
   const std::vector<std::array<int, 3>> neighbours = edge_neighbours(mesh);
   std::vector<unsigned char> marks(mesh.face_count(), 0);
   for (int f = 0; f < mesh.face_count(); ++f) {
@@ -32,7 +32,13 @@ std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
       if (g >= 0) jump = std::max(jump, std::abs(radiosity[f] - radiosity[g]));
     if (!within.empty()) jump = std::max(jump, within[f]);
     if (reference_area_m2 > 0.0) jump *= std::sqrt(mesh.area(f) / reference_area_m2);
-    marks[f] = jump > threshold && diagonal(mesh, f) >= min_diagonal_m;
+    const double d = diagonal(mesh, f);
+    if (!(jump > threshold) || d < min_diagonal_m) continue;
+    int levels = 1;
+    for (double limit = 4.0 * threshold, size = 0.5 * d;
+         levels < max_levels && jump > limit && size >= min_diagonal_m; limit *= 4.0, size *= 0.5)
+      ++levels;
+    marks[f] = static_cast<unsigned char>(levels);
   }
   return marks;
 }

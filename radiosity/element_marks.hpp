@@ -22,11 +22,17 @@ class PatchMesh;
 /// reference_area_m2 > 0: the jump of a face of area A counts x sqrt(A / reference_area_m2),
 /// as a constant element's share of the area-weighted L2 error is about its jump x sqrt(A):
 /// a leg's contact of a few cm^2 is not split for the jump that splits a floor's element.
+/// The mark is the number of times to split the face, 1 to max_levels: a split in four halves
+/// a face's diagonal and, for a smooth variation, its jump, so its area-weighted jump falls
+/// about 4x per split; a face is split l times when its jump exceeds threshold x 4^(l-1), as
+/// far as min_diagonal_m allows. A shadow across a 0.24 m window reveal whose jump is 10x the
+/// threshold then reaches its 2 cm scale in two rounds instead of four.
 std::vector<unsigned char> mark_radiosity_jumps(const PatchMesh& mesh,
                                                 std::span<const double> radiosity,
                                                 double threshold, double min_diagonal_m,
                                                 std::span<const double> within = {},
-                                                double reference_area_m2 = 0.0);
+                                                double reference_area_m2 = 0.0,
+                                                int max_levels = 1);
 
 /// Per face, the variation of its reflected radiosity across it, W m^-2 (the `within` of the
 /// marks above): reflectance[f] x the larger of gradient[f] (W m^-3) x its bounding-box

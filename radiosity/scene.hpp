@@ -25,6 +25,7 @@ struct SceneSolverSettings {
   std::optional<double> link_threshold;  // SolverOptions::refine_epsilon, dimensionless
   std::optional<int> refine_rounds;
   std::optional<double> refine_jump;     // SolverOptions::element_epsilon, dimensionless
+  std::optional<int> split_levels;
   std::optional<double> min_element_m;   // m
   std::optional<int> max_elements;
 };

@@ -425,14 +425,18 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       const std::vector<unsigned char> marks = mark_radiosity_jumps(
           scene.mesh, bin_sums(b, binned.width), options.element_epsilon * reference_radiosity(scene, binned),
           options.min_element_for(scene_diagonal(scene.mesh)), within,
-          options.area_weighted_marks ? mean_patch_area(scene.mesh) : 0.0);
-      const auto marked = std::count(marks.begin(), marks.end(), 1);
-      if (marked == 0 || scene.mesh.face_count() + 4 * marked > options.max_elements) {
+          options.area_weighted_marks ? mean_patch_area(scene.mesh) : 0.0,
+          std::clamp(options.split_levels, 1, static_cast<int>(split_levels_range.max)));
+      // A face split l times becomes 4^l faces, and closure bisections add some more: 4^l
+      // per mark bounds the growth.
+      long long added = 0;
+      for (unsigned char l : marks) added += l > 0 ? 1LL << (2 * l) : 0;
+      if (added == 0 || scene.mesh.face_count() + added > options.max_elements) {
         if (!final_pass) solve_round(scene, binned, options, round + 1, b, h, report, &exits,
                                      progress);
         break;
       }
-      RefinedMesh refined = refine_marked(scene.mesh, marks);
+      RefinedMesh refined = refine_levels(scene.mesh, marks);
       b = take_rows(b, refined.parent);
       h = take_rows(h, refined.parent);
       scene.mesh = std::move(refined.mesh);
@@ -487,6 +491,7 @@ SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettin
   take("link_threshold", scene.link_threshold, options.refine_epsilon);
   take("refine_rounds", scene.refine_rounds, options.refine_rounds);
   take("refine_jump", scene.refine_jump, options.element_epsilon);
+  take("split_levels", scene.split_levels, options.split_levels);
   take("min_element_m", scene.min_element_m, options.min_element_m);
   take("max_elements", scene.max_elements, options.max_elements);
   return options;

@@ -92,6 +92,9 @@ struct SolverOptions {
   /// Link threshold of the rounds before the last, as a multiple of refine_epsilon: they only
   /// decide where to split.
   double round_epsilon_factor = 4.0;
+  /// Most splits of one element in one round (mark_radiosity_jumps' max_levels): an element
+  /// whose jump is 4^(l-1) times the threshold is split l times at once.
+  int split_levels = 1;
   /// The minimum element size min_element_m stands for (m), for a scene of this diagonal (m).
   double min_element_for(double scene_diagonal_m) const {
     return min_element_m > 0.0 ? min_element_m : 1e-3 * scene_diagonal_m;
@@ -131,12 +134,14 @@ struct SettingRange {
 inline constexpr SettingRange link_threshold_range{1e-6, 1.0};
 inline constexpr SettingRange refine_rounds_range{0, 8};
 inline constexpr SettingRange refine_jump_range{1e-4, 10.0};
+inline constexpr SettingRange split_levels_range{1, 4};
 inline constexpr SettingRange min_element_range_m{0.0, 1e6};
 inline constexpr SettingRange max_elements_range{1, 10000000};
 
 /// options with the scene file's accuracy settings in place of the fields that are not
 /// overridden (given on the command line, say): overridden(name) tells, for the names
-/// "link_threshold", "refine_rounds", "refine_jump", "min_element_m", "max_elements".
+/// "link_threshold", "refine_rounds", "refine_jump", "split_levels", "min_element_m",
+/// "max_elements".
 SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettings& scene,
                                   const std::function<bool(const char*)>& overridden);
 

@@ -197,6 +197,12 @@ CommandAction add_solve_command(CLI::App& app) {
                  "area / the mean patch area)")
       ->check(CLI::Range(refine_jump_range.min, refine_jump_range.max))
       ->capture_default_str();
+  given["split_levels"] = app.add_option("--split-levels", args->solver.split_levels,
+                 "Most splits of one element in one round: an element whose jump is more than "
+                 "4^(l-1) x --refine-jump is split l times (its children in four again), so a "
+                 "sharp shadow on a coarse element is resolved in fewer rounds")
+      ->check(CLI::Range(split_levels_range.min, split_levels_range.max))
+      ->capture_default_str();
   given["min_element_m"] = app.add_option("--min-element", args->solver.min_element_m,
                  "Elements whose bounding-box diagonal is below this (m) are not split; 0: 0.1% "
                  "of the scene's bounding-box diagonal")

@@ -74,6 +74,37 @@ TEST(Refine, MarkedFaceSplitsInFourAndNeighbourClosesTheEdge) {
   EXPECT_NEAR(boundary_length(r.mesh), 4.0, 1e-12) << "a hanging vertex opened an edge";
 }
 
+TEST(Refine, LevelsSplitAFaceThatManyTimesInOneCall) {
+  const PatchMesh m = unit_square();
+  // Face 0 twice: 16 children of area 1/32 inside it; face 1 only as the closure needs.
+  const RefinedMesh r = refine_levels(m, std::vector<unsigned char>{2, 0});
+  int from0 = 0;
+  for (int f = 0; f < r.mesh.face_count(); ++f) {
+    ASSERT_TRUE(r.parent[f] == 0 || r.parent[f] == 1);
+    EXPECT_EQ(r.mesh.patch(f), r.parent[f]);
+    if (r.parent[f] == 0) {
+      ++from0;
+      EXPECT_NEAR(r.mesh.area(f), 1.0 / 32, 1e-15);
+    }
+  }
+  EXPECT_EQ(from0, 16);
+  EXPECT_NEAR(r.mesh.total_area(), 1.0, 1e-15);
+  EXPECT_NEAR(boundary_length(r.mesh), 4.0, 1e-12) << "a hanging vertex opened an edge";
+  // The same as two calls of refine_marked, the second on face 0's children.
+  const RefinedMesh once = refine_marked(m, std::vector<unsigned char>{1, 0});
+  std::vector<unsigned char> again(once.parent.size());
+  for (std::size_t k = 0; k < again.size(); ++k) again[k] = once.parent[k] == 0;
+  const RefinedMesh twice = refine_marked(once.mesh, again);
+  ASSERT_EQ(twice.mesh.face_count(), r.mesh.face_count());
+  for (int v = 0; v < r.mesh.vertex_count(); ++v) EXPECT_EQ(r.mesh.point(v), twice.mesh.point(v));
+  // One split everywhere is refine_marked itself.
+  const RefinedMesh one = refine_levels(m, std::vector<unsigned char>{1, 1});
+  const RefinedMesh direct = refine_marked(m, std::vector<unsigned char>{1, 1});
+  EXPECT_EQ(one.parent, direct.parent);
+  ASSERT_EQ(one.mesh.vertex_count(), direct.mesh.vertex_count());
+  for (int v = 0; v < one.mesh.vertex_count(); ++v) EXPECT_EQ(one.mesh.point(v), direct.mesh.point(v));
+}
+
 TEST(Refine, RepeatedLocalRefinementStaysConformingAndWellShaped) {
   // A sphere refined six times near one point: the conforming closure spreads the splits, the
   // mesh stays closed (no edge used once), and newest-vertex bisection keeps every angle above

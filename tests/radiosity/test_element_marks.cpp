@@ -59,6 +59,24 @@ TEST(ElementMarks, ElementsBelowTheSmallestSizeStay) {
   EXPECT_EQ(mark_radiosity_jumps(m, b, 1.0, 1.4), (std::vector<unsigned char>{1, 1, 0}));
 }
 
+TEST(ElementMarks, AJumpOf4PowerLTimesTheThresholdAsksForLPlusOneSplits) {
+  const PatchMesh m = mesh();
+  // Jump 2 W m^-2 against thresholds: above 1x -> 1 split, above 4x -> 2, above 16x -> 3.
+  const std::vector<double> b{1.0, 3.0, 100.0};
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 1.5, 0.0, {}, 0.0, 3), (std::vector<unsigned char>{1, 1, 0}));
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.45, 0.0, {}, 0.0, 3), (std::vector<unsigned char>{2, 2, 0}));
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.5, 0.0, {}, 0.0, 3), (std::vector<unsigned char>{1, 1, 0}))
+      << "a jump of exactly 4x the threshold is not above it";
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.1, 0.0, {}, 0.0, 3), (std::vector<unsigned char>{3, 3, 0}));
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.1, 0.0, {}, 0.0, 2), (std::vector<unsigned char>{2, 2, 0}))
+      << "at most max_levels";
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.1, 0.0), (std::vector<unsigned char>{1, 1, 0}))
+      << "one split by default";
+  // Each split halves the 1.414 m diagonal: a second split needs 0.707 m >= the smallest size.
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.1, 0.7, {}, 0.0, 3), (std::vector<unsigned char>{2, 2, 0}));
+  EXPECT_EQ(mark_radiosity_jumps(m, b, 0.1, 0.8, {}, 0.0, 3), (std::vector<unsigned char>{1, 1, 0}));
+}
+
 TEST(ElementMarks, VariationInsideIsTheLargerOfFalloffAndPenumbraTimesReflectance) {
   const PatchMesh m = mesh();  // bounding-box diagonals sqrt(2) m each
   const std::vector<double> gradient{1.0, 1.0, 0.0}, penumbra{0.0, 3.0, 2.0}, rho{0.5, 0.5, 0.25};

@@ -126,6 +126,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::penumbra_marks),
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",
                  &SolverOptions::round_epsilon_factor),
+      solver_key("split_levels", "most splits of one element per round (jump 4^(l-1) x the threshold: l)",
+                 &SolverOptions::split_levels),
   };
   return table;
 }

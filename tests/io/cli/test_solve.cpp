@@ -65,7 +65,7 @@ TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
   const fs::path dir = folder("scene_settings");
   std::string scene = box_scene;
   scene.replace(scene.find(R"("meshing")"), 0,
-                R"("solver": {"refine_rounds": 2, "refine_jump": 0.05, "min_element_m": 0.02}, )");
+                R"("solver": {"refine_rounds": 2, "refine_jump": 0.05, "split_levels": 2, "min_element_m": 0.02}, )");
   write_bytes(dir / "box.json", scene);
   write_bytes(dir / "plain.json", box_scene);
   auto solve = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
@@ -76,11 +76,14 @@ TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
   };
   const int plain = solve("plain.json", "plain.vtp", "");
   const int from_scene = solve("box.json", "scene.vtp", "");
-  const int from_options = solve("plain.json", "options.vtp",
-                                 " --refine-rounds 2 --refine-jump 0.05 --min-element 0.02");
+  const std::string rounds = " --refine-rounds 2 --refine-jump 0.05 --min-element 0.02";
+  const int from_options = solve("plain.json", "options.vtp", rounds + " --split-levels 2");
+  const int one_split = solve("plain.json", "one_split.vtp", rounds);
   EXPECT_GT(from_scene, plain);
   EXPECT_EQ(from_scene, from_options) << "the scene's settings are the options' settings";
+  EXPECT_GT(from_scene, one_split) << "two splits a round where the jump asks for them";
   EXPECT_EQ(solve("box.json", "overridden.vtp", " --refine-rounds 0"), plain);
+  EXPECT_EQ(solve("box.json", "one_level.vtp", " --split-levels 1"), one_split);
   fs::remove_all(dir);
 }
 
@@ -107,7 +110,8 @@ TEST(SolveCli, AccuracyOptionsOutOfRangeAreUsageErrors) {
   const fs::path dir = folder("range");
   write_bytes(dir / "box.json", box_scene);
   for (const char* bad : {"--link-threshold 0", "--link-threshold 2", "--refine-rounds 9",
-                          "--refine-jump -1", "--min-element -0.1", "--max-elements 0"}) {
+                          "--refine-jump -1", "--split-levels 0", "--split-levels 5",
+                          "--min-element -0.1", "--max-elements 0"}) {
     const auto run = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
                                 (dir / "x.vtp").string() + " " + bad);
     EXPECT_EQ(run.exit_code, 2) << bad << "\n" << run.output;
