@@ -8,6 +8,7 @@
 // The 10k x 4096 solve needs about 2.3 GB and a few minutes; then the classroom example at two
 // link thresholds (the room of issue 12's memory target).
 // Run by hand: bench_memory [path/to/relrad] (default: the build's relrad next to this program).
+#include <cmath>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -81,11 +82,12 @@ void print(const char* what, double estimate_mb, double baseline_mb, double peak
 
 /// A solve's two estimates against its peak: up front (expected_links, before meshing: what
 /// refuses a hopeless run at once) and with the links the solve made (what the guard checks
-/// as the refinement holds them).
+/// as the refinement holds them). After subdivision rounds (rounded: true) the meshing is long
+/// over, and the guard that checks a round counts the solve's items alone.
 void print_solve(const char* what, double elements, double bins, double links,
-                 double up_front_links, double baseline_mb, double peak_mb) {
+                 double up_front_links, double baseline_mb, double peak_mb, bool rounded = false) {
   auto estimate = [&](double l) {
-    auto items = relrad::meshing_memory(elements);
+    auto items = rounded ? std::vector<relrad::MemoryItem>{} : relrad::meshing_memory(elements);
     for (auto& item : relrad::solve_memory(elements, 0.6 * elements, bins, l)) items.push_back(item);
     return total_mb(items) + baseline_mb;
   };
@@ -120,23 +122,30 @@ int main(int argc, char** argv) {
     print_solve(what, elements, bins, links, relrad::expected_links(patches, eps), baseline, r.peak_mb);
     if (patches == 1000 && bins == 64) solution = out;
   }
-  // The room: the classroom example (patch_count 20000, 32 bins) at two link thresholds.
+  // The room: the classroom example (patch_count 20000, 32 bins) at two link thresholds, and
+  // with a subdivision round of up to three splits (the guard checks it with the elements it
+  // makes; "up front" is then the meshing's patches only).
   const std::string room = std::string(RELRAD_SOURCE_DIR) + "/examples/classroom/classroom.json";
-  for (const double threshold : {0.005, 0.02}) {
+  for (const double threshold : {0.005, 0.02, -0.02}) {
     std::string arguments = "solve " + room;
-    arguments += " --link-threshold " + std::to_string(threshold);
+    arguments += " --link-threshold " + std::to_string(std::abs(threshold));
+    if (threshold < 0.0) arguments += " --refine-rounds 1 --refine-jump 0.2 --split-levels 3";
     arguments += " -o " + (dir / "room.vtp").string();
     const Run r = run(relrad, arguments, dir / "log");
     const double elements = number_after(r.output, "solved ");
     const double links = number_after(r.output, "links ");
     char what[96];
-    std::snprintf(what, sizeof what, "solve classroom, link threshold %g (%.0f links/el.)", threshold,
+    std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s (%.0f links/el.)",
+                  std::abs(threshold), threshold < 0.0 ? ", 1 round of 3 splits" : "",
                   links / elements);
-    print_solve(what, elements, 32, links, relrad::expected_links(20000, threshold), baseline,
-                r.peak_mb);
+    print_solve(what, elements, 32, links, relrad::expected_links(20000, std::abs(threshold)),
+                baseline, r.peak_mb, threshold < 0.0);
   }
   std::string wavelengths = "400";
-  for (int nm = 405; nm <= 715; nm += 5) wavelengths += "," + std::to_string(nm);
+  for (int nm = 405; nm <= 715; nm += 5) {
+    wavelengths += ',';  // not "," + to_string: GCC 12's -Wrestrict false positive
+    wavelengths += std::to_string(nm);
+  }
   for (const auto& [side, channels] : std::vector<std::pair<int, int>>{{512, 0}, {1024, 0}, {1024, 64}}) {
     const std::string spectral = channels > 0 ? " --wavelengths " + wavelengths : "";
     const Run r = run(relrad, "view -q " + solution.string() + " --size " + std::to_string(side) +
