@@ -427,8 +427,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
           options.min_element_for(scene_diagonal(scene.mesh)), within,
           options.area_weighted_marks ? mean_patch_area(scene.mesh) : 0.0,
           std::clamp(options.split_levels, 1, static_cast<int>(split_levels_range.max)));
-      // A face split l times becomes 4^l faces, and closure bisections add some more: 4^l
-      // per mark bounds the growth.
+      // A face split l times becomes 4^l faces (closure bisections of its neighbours come on
+      // top, as they did for one split, which counted 4 per mark).
       long long added = 0;
       for (unsigned char l : marks) added += l > 0 ? 1LL << (2 * l) : 0;
       if (added == 0 || scene.mesh.face_count() + added > options.max_elements) {
