@@ -30,25 +30,10 @@ TEST(Furnace, UniformEmissionAndReflectance) {
   }
 }
 
-TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
-  // Two rounds of uniform subdivision (the element criterion switched off): the refined
-  // mesh is the same closed polyhedron, so each input patch must still receive and reflect its
-  // exact share, B = E / (1 - rho) as an area mean over its elements, to the unrefined
-  // sphere's O(edge^2) (kTolerance). Single elements are not held to it: splitting a flat
-  // face shows a +-0.6% variation across it (the same with 16 shadow rays, so not noise),
-  // which a closed enclosure should not have; see the solver's known limitations.
-  std::vector<Material> mats{test::material(0.5, 1.0)};
-  std::vector<Surface> s;
-  s.push_back(test::surface(sphere(), 0, 0.0));
-  Scene scene = test::make_scene(std::move(s), mats, 2);
-  const int base = scene.mesh.face_count();
-  SolverOptions options;
-  options.refine_rounds = 2;
-  options.element_epsilon = -1.0;  // uniform subdivision: a furnace has no jumps to find
-  const Solution sol = solve_radiosity(std::move(scene), options);
+// Each input patch of a subdivided unit-sphere furnace (emits 1, reflects 0.5) receives and
+// reflects its exact share, B = E / (1 - rho) = 2 as an area mean over its elements.
+void expect_patch_power(const Solution& sol, int base) {
   const PatchMesh& m = sol.scene.mesh;
-  EXPECT_EQ(m.face_count(), 16 * base) << "every element split twice";
-  EXPECT_EQ(sol.report.refine_rounds, 2);
   for (int b = 0; b < sol.scene.grid.bins(); ++b) {
     std::vector<double> power(base, 0.0), area(base, 0.0);
     for (int i = 0; i < m.face_count(); ++i) {
@@ -59,6 +44,44 @@ TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
     for (int p = 0; p < base; ++p)
       ASSERT_NEAR(power[p] / area[p], 2.0, kTolerance * 2.0) << "patch " << p << " bin " << b;
   }
+}
+
+Scene furnace_sphere() {
+  std::vector<Surface> s;
+  s.push_back(test::surface(sphere(), 0, 0.0));
+  return test::make_scene(std::move(s), {test::material(0.5, 1.0)}, 2);
+}
+
+TEST(Furnace, SubdividedElementsKeepEachPatchsPower) {
+  // Two rounds of uniform subdivision (the element criterion switched off): the refined
+  // mesh is the same closed polyhedron, so each input patch must still receive and reflect its
+  // exact share to the unrefined sphere's O(edge^2) (kTolerance). Single elements are not held
+  // to it: splitting a flat face shows a +-0.6% variation across it (the same with 16 shadow
+  // rays, so not noise), which a closed enclosure should not have; see the solver's known
+  // limitations.
+  Scene scene = furnace_sphere();
+  const int base = scene.mesh.face_count();
+  SolverOptions options;
+  options.refine_rounds = 2;
+  options.element_epsilon = -1.0;  // uniform subdivision: a furnace has no jumps to find
+  const Solution sol = solve_radiosity(std::move(scene), options);
+  EXPECT_EQ(sol.scene.mesh.face_count(), 16 * base) << "every element split twice";
+  EXPECT_EQ(sol.report.refine_rounds, 2);
+  expect_patch_power(sol, base);
+}
+
+TEST(Furnace, TwoSplitsInOneRoundKeepEachPatchsPower) {
+  // The same two splits made in one round (split_levels): one solve fewer, the same mesh.
+  Scene scene = furnace_sphere();
+  const int base = scene.mesh.face_count();
+  SolverOptions options;
+  options.refine_rounds = 1;
+  options.split_levels = 2;
+  options.element_epsilon = -1.0;
+  const Solution sol = solve_radiosity(std::move(scene), options);
+  EXPECT_EQ(sol.scene.mesh.face_count(), 16 * base) << "every element split twice";
+  EXPECT_EQ(sol.report.refine_rounds, 1);
+  expect_patch_power(sol, base);
 }
 
 TEST(Furnace, TwoHemispheresOfDifferentMaterials) {
