@@ -128,6 +128,22 @@ TEST(FuzzCorpus, StringArrayMismatchIsAnInputErrorNotACrash) {
   }
 }
 
+// fuzz_solution: a control byte (0x1a) between <AppendedData encoding="raw"> and its '_' made
+// VTK 9.1 take it as the data's first byte, shifting every offset against what the checks had
+// measured: it read a block table of 12 TB (an allocation ASan refuses; std::bad_alloc or the
+// OOM killer without it).
+TEST(FuzzCorpus, AppendedDataNotStartingWithItsMarkerIsCorruption) {
+  const fs::path file = corpus / "solution/regression-appended-data-start.vtp";
+  try {
+    read_solution(file);
+    FAIL() << "read without error";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("does not start with '_'"), std::string::npos) << message;
+  }
+}
+
 // The good seed with one declared count changed (same length, so every offset stays valid):
 // each array's appended data must hold exactly the values its element declares.
 void expect_count_mismatch(const std::string& from, const std::string& to, const std::string& array) {

@@ -1,8 +1,8 @@
 // The checks made before VTK reads a solution file (see check_solution_file): VTK 9.1 trusts
 // declared counts and sizes, so a damaged or hostile file must be refused here, in plain words.
 #include <algorithm>
-#include <cctype>
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -190,6 +190,20 @@ vtkSmartPointer<vtkDataCompressor> compressor_named(const fs::path& file,
   fail_input(file, "corrupted: unknown compressor \"" + name->substr(0, 40) + "\"");
 }
 
+/// The end of the XML part at the <AppendedData ...> tag at `appended`, as VTK 9.1 finds the
+/// data (vtkXMLDataParser::FindAppendedDataPosition): just past the first byte after the tag's
+/// '>' that is not white space, the '_' marker. VTK takes any other byte there as the data's
+/// first, so every offset would shift against what the checks below measure (a control byte
+/// before the '_' made VTK read a 12 TB block table, found by fuzz_solution): check_arrays
+/// refuses a part that does not end in '_'.
+std::size_t appended_data_start(const std::string& xml, std::size_t appended) {
+  std::size_t at = xml.find('>', appended);
+  if (at == std::string::npos) return xml.size();
+  for (++at; at < xml.size() && std::isspace(static_cast<unsigned char>(xml[at])); ++at) {
+  }
+  return std::min(xml.size(), at + 1);
+}
+
 /// The XML part of the file: everything before the raw appended data (at most 64 MiB).
 std::string xml_part(std::ifstream& in, std::uintmax_t size) {
   std::string xml, chunk(65536, '\0');
@@ -201,8 +215,11 @@ std::string xml_part(std::ifstream& in, std::uintmax_t size) {
     xml.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
   }
   const std::size_t appended = xml.find("<AppendedData");
-  const std::size_t underscore = xml.find('_', appended);
-  xml.resize(std::min(xml.size(), underscore == std::string::npos ? appended : underscore + 1));
+  if (appended == std::string::npos) return xml;
+  // The tag and the '_' after it may run past the last chunk read: one more is plenty.
+  in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+  if (in.gcount() > 0) xml.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+  xml.resize(appended_data_start(xml, appended));
   return xml;
 }
 
@@ -270,6 +287,8 @@ void check_structure(const fs::path& file, const std::string& xml) {
 void check_arrays(const fs::path& file, std::ifstream& in, std::uintmax_t size) {
   const std::string xml = xml_part(in, size);
   check_structure(file, xml);
+  if (xml.find("<AppendedData") != std::string::npos && xml.back() != '_')
+    fail_input(file, "corrupted: the appended data does not start with '_' after <AppendedData>");
   // Said first: for another program's file the layout checks below would only confuse.
   if (xml.find("Name=\"relrad_format_version\"") == std::string::npos)
     fail_input(file, not_a_solution_message);
