@@ -90,42 +90,36 @@ TEST(FuzzCorpus, SolutionInputsGiveASolutionOrAnInputError) {
   }
 }
 
+// A regression input of fuzz_solution: read_solution must refuse it with an InputError that
+// names the file and says what is wrong (`fragment`).
+void expect_refused(const std::string& name, const std::string& fragment) {
+  const fs::path file = corpus / "solution" / name;
+  try {
+    read_solution(file);
+    FAIL() << name << " read without error";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    EXPECT_NE(message.find(fragment), std::string::npos) << message;
+  }
+}
+
 // fuzz_solution: a <DataArray type="Float65"> made VTK 9.1 dereference a null array.
 TEST(FuzzCorpus, UnknownArrayTypeIsCorruptionNotACrash) {
-  try {
-    read_solution(corpus / "solution/regression-unknown-array-type.vtp");
-    FAIL() << "read without error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown type \"Float65\""), std::string::npos) << e.what();
-  }
+  expect_refused("regression-unknown-array-type.vtp", "unknown type \"Float65\"");
 }
 
 // fuzz_solution: a "<DataArr apetyy=...>" element in FieldData made VTK 9.1 dereference the
 // null array it made of it; the nesting of the XML part is now checked element by element.
 TEST(FuzzCorpus, UnexpectedElementIsCorruptionNotACrash) {
-  try {
-    read_solution(corpus / "solution/regression-unknown-element.vtp");
-    FAIL() << "read without error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("unexpected element <DataArr> in <FieldData>"),
-              std::string::npos)
-        << e.what();
-  }
+  expect_refused("regression-unknown-element.vtp", "unexpected element <DataArr> in <FieldData>");
 }
 
 // fuzz_solution: field-data String arrays not matching their appended data (a String array of
 // 1 tuple over 8 NUL bytes) made VTK 9.1's vtkXMLReader::ReadArrayValues overrun a heap buffer
 // (relrad probe/view: SIGSEGV). check_solution_file now counts each String array's values.
 TEST(FuzzCorpus, StringArrayMismatchIsAnInputErrorNotACrash) {
-  const fs::path file = corpus / "solution/regression-string-array-overflow.vtp";
-  try {
-    read_solution(file);
-    FAIL() << "read without error";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
-    EXPECT_NE(message.find("does not hold the 1 values it declares"), std::string::npos) << message;
-  }
+  expect_refused("regression-string-array-overflow.vtp", "does not hold the 1 values it declares");
 }
 
 // fuzz_solution: a control byte (0x1a) between <AppendedData encoding="raw"> and its '_' made
@@ -133,15 +127,7 @@ TEST(FuzzCorpus, StringArrayMismatchIsAnInputErrorNotACrash) {
 // measured: it read a block table of 12 TB (an allocation ASan refuses; std::bad_alloc or the
 // OOM killer without it).
 TEST(FuzzCorpus, AppendedDataNotStartingWithItsMarkerIsCorruption) {
-  const fs::path file = corpus / "solution/regression-appended-data-start.vtp";
-  try {
-    read_solution(file);
-    FAIL() << "read without error";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
-    EXPECT_NE(message.find("does not start with '_'"), std::string::npos) << message;
-  }
+  expect_refused("regression-appended-data-start.vtp", "does not start with '_'");
 }
 
 // The good seed with one declared count changed (same length, so every offset stays valid):
