@@ -6,7 +6,8 @@
 
 namespace relrad {
 
-ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<const double> node_open)
+ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<const double> node_open,
+                               std::span<const double> source_open)
     : m_tree(tree), m_bins(bins) {
   const int nodes = tree.node_count();
   m_base.assign(nodes, -1);
@@ -14,6 +15,8 @@ ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<cons
   m_flat_up.assign(nodes, -1);
   m_open.assign(nodes, 1.0);
   if (!node_open.empty()) m_open.assign(node_open.begin(), node_open.end());
+  m_source_open = m_open;
+  if (!source_open.empty()) m_source_open.assign(source_open.begin(), source_open.end());
   int classes = 0;
   for (int n = 0; n < nodes; ++n) {
     const ClusterNode& node = tree.node(n);
@@ -24,6 +27,7 @@ ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<cons
   }
   m_up.assign(classes, -1);
   m_area.assign(classes, 0.0);
+  m_source_area.assign(classes, 0.0);
   m_area_all.assign(classes, 0.0);
   m_centroid.assign(classes, Eigen::Vector3d::Zero());
   m_own.assign(classes, Eigen::Vector3d::Zero());
@@ -46,12 +50,14 @@ ClassTransport::ClassTransport(const ClusterTree& tree, int bins, std::span<cons
       if (holds(c)) {
         for (int j = m_base[c]; j < m_base[c] + m_count[c]; ++j) {
           m_area[m_up[j]] += m_area[j];
+          m_source_area[m_up[j]] += m_source_area[j];
           m_area_all[m_up[j]] += m_area_all[j];
           m_centroid[m_up[j]] += m_area_all[j] * m_centroid[j];  // a sum until divided below
         }
       } else {
         const ClusterNode& cn = tree.node(c);
         m_area[m_flat_up[c]] += cn.area * m_open[c];
+        m_source_area[m_flat_up[c]] += cn.area * m_source_open[c];
         m_area_all[m_flat_up[c]] += cn.area;
         m_centroid[m_flat_up[c]] += cn.area * cn.centroid;
       }
@@ -78,7 +84,7 @@ void ClassTransport::pull(int n, const float* node_b) {
       }
       continue;
     }
-    const float s = static_cast<float>(m_tree.node(c).area * m_open[c]);
+    const float s = static_cast<float>(m_tree.node(c).area * m_source_open[c]);
     float* to = w(m_flat_up[c]);
     const float* b = node_b + static_cast<std::size_t>(c) * m_bins;
     for (int k = 0; k < m_bins; ++k) to[k] += s * b[k];
@@ -87,7 +93,7 @@ void ClassTransport::pull(int n, const float* node_b) {
 
 void ClassTransport::source_factors(int n, const float* share, float* factor) const {
   for (int j = 0; j < m_count[n]; ++j) {
-    const double area = m_area[m_base[n] + j];
+    const double area = m_source_area[m_base[n] + j];
     factor[j] = area > 0.0 ? static_cast<float>(share[j] / area) : 0.0f;
   }
 }

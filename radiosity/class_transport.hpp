@@ -23,8 +23,10 @@ struct ClusterNode;
 /// as the vector nodes' are.
 class ClassTransport {
  public:
-  /// node_open: per node the area mean of its patches' open fractions, or empty (all 1).
-  ClassTransport(const ClusterTree& tree, int bins, std::span<const double> node_open);
+  /// node_open: per node the receiving side's open fraction (LinkTransport's push weights), or
+  /// empty (all 1); source_open: the radiating side's (the patches' own), or empty (node_open).
+  ClassTransport(const ClusterTree& tree, int bins, std::span<const double> node_open,
+                 std::span<const double> source_open = {});
 
   /// Whether node n is carried per class (ClusterNode::per_class).
   bool holds(int n) const { return m_base[n] >= 0; }
@@ -78,10 +80,12 @@ class ClassTransport {
   std::vector<int> m_flat_up;              // per flat node: its class in a held parent, or -1
   std::vector<int> m_up;                   // per class of a held node: its parent's class
   std::vector<double> m_area;              // per class: open-weighted area, m^2
+  std::vector<double> m_source_area;       // the same with the source side's weights
   std::vector<double> m_area_all;          // per class: area, m^2
   std::vector<Eigen::Vector3d> m_centroid; // per class: area-weighted centroid, m
   std::vector<Eigen::Vector3d> m_own, m_inherited;  // per class: gradients, W m^-3
   std::vector<double> m_open;              // per node: mean open fraction (1 without)
+  std::vector<double> m_source_open;       // the same on the source side (pull)
   std::vector<float> m_w, m_i;             // per class x bins: W (W nm^-1), I (W m^-2 nm^-1)
 };
 

@@ -27,12 +27,26 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
                      std::span<const double> power, std::uint64_t seed, int max_rays = 4096,
                      double near_m = 0.0);
 
+/// Per element, how far (m) each of its `per` stratified cosine rays travels before it ends:
+/// 0 on a back side, +inf where it escapes the scene; sorted, element i's at
+/// distance_m[i * per, (i + 1) * per). What the push's open fractions at every scale come from.
+struct RayReach {
+  int per = 0;
+  std::vector<float> distance_m;
+  /// The part of element i's rays that travel farther than d_m (m): the part of its
+  /// cosine-weighted hemisphere that light from beyond d_m reaches.
+  double open(int i, double d_m) const;
+};
+
+/// RayReach of every element from about `rays` rays (the nearest square), seeded like
+/// exit_fractions: deterministic for any thread count.
+RayReach ray_reach(const PatchMesh& mesh, const RayEngine& engine, int rays, std::uint64_t seed);
+
 /// Per element, the part of its cosine-weighted hemisphere that ends neither on a back side nor
-/// on anything closer than covered_m (m): what a cluster link's light, from a source farther
+/// on anything within covered_m (m): what a cluster link's light, from a source farther
 /// off than that, can reach. An element under a frame's rail 1 mm above it, or under a sheet
 /// pinned to a board, is covered; one beside a wall is not (only its rays nearly along the
 /// floor end that close).
-std::vector<double> open_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                                   std::uint64_t seed, double covered_m = 0.0);
+std::vector<double> open_fractions(const RayReach& reach, double covered_m = 0.0);
 
 }  // namespace relrad

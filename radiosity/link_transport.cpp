@@ -25,7 +25,8 @@ __attribute__((target_clones("avx2", "default"))) void axpy(float* __restrict y,
 
 LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
                              std::span<const float> width_nm, bool gradient_push,
-                             std::span<const double> open_fraction)
+                             std::span<const double> open_fraction,
+                             std::span<const double> node_open)
     : m_tree(tree), m_links(links), m_bins(static_cast<int>(width_nm.size())),
       m_width(width_nm.begin(), width_nm.end()), m_gradient_push(gradient_push) {
   const int bins = m_bins;
@@ -53,7 +54,27 @@ LinkTransport::LinkTransport(const ClusterTree& tree, const LinkSet& links,
       m_open_vector[n] = m_open_vector[node.child[0]] + m_open_vector[node.child[1]];
     }
   }
-  m_classes.emplace(tree, bins, m_open);
+  // The receiving side's weights at the pushing node's scale (node_open_fractions), the
+  // vector sums as the vector push delivers them: n_c . I x open_c to a flat child, the vector
+  // itself to a non-flat one, whose own children's weights then share it. The source side
+  // keeps the patches' own weights (a cluster radiates what its open parts show).
+  m_source_open = m_open;
+  m_source_open_vector = m_open_vector;
+  if (!node_open.empty() && !m_open.empty()) {
+    m_open.assign(node_open.begin(), node_open.end());
+    for (int n = nodes - 1; n >= 0; --n) {  // children follow parents
+      const ClusterNode& node = tree.node(n);
+      if (node.leaf()) {
+        m_open_vector[n] = node.area * m_open[n] * node.axis;
+        continue;
+      }
+      m_open_vector[n].setZero();
+      for (int c : node.child)
+        m_open_vector[n] += tree.node(c).flat ? Eigen::Vector3d(m_open[c] * tree.node(c).vector_area)
+                                              : m_open_vector[c];
+    }
+  }
+  m_classes.emplace(tree, bins, m_open, m_source_open);
   set_class_factors();
   if (m_gradient_push) {
     m_node_bsum.assign(nodes, 0.0);
@@ -141,10 +162,10 @@ Eigen::Vector3d LinkTransport::links_gradient(int n, const std::vector<double>& 
 
 // Projected area of node n toward u (m^2): open-weighted when open fractions are given, unless
 // the node's open part does not face u at all.
-double LinkTransport::projected(int n, const Eigen::Vector3d& u) const {
+double LinkTransport::projected(int n, const Eigen::Vector3d& u, bool receiver) const {
   const double all = m_tree.node(n).vector_area.dot(u);
   if (m_open.empty()) return all;
-  const double open = m_open_vector[n].dot(u);
+  const double open = (receiver ? m_open_vector : m_source_open_vector)[n].dot(u);
   return open > 1e-9 * std::abs(all) ? open : all;
 }
 
@@ -229,8 +250,8 @@ void LinkTransport::pull(const RowMatrix& b) {
     // Open-weighted (when open fractions are given): a cluster radiates the radiosity of its
     // open parts, the parts its links' rays mostly leave from; a covered part's radiosity
     // (none, once the push keeps light off it) would dilute it and lose its neighbours' power.
-    const double a0 = m_tree.node(c0).area * (m_open.empty() ? 1.0 : m_open[c0]);
-    const double a1 = m_tree.node(c1).area * (m_open.empty() ? 1.0 : m_open[c1]);
+    const double a0 = m_tree.node(c0).area * (m_open.empty() ? 1.0 : m_source_open[c0]);
+    const double a1 = m_tree.node(c1).area * (m_open.empty() ? 1.0 : m_source_open[c1]);
     const float w0 = static_cast<float>(a0 + a1 > 0.0 ? a0 / (a0 + a1)
                                                       : m_tree.node(c0).area / node.area);
     m_node_b.row(n) = w0 * m_node_b.row(c0) + (1.0f - w0) * m_node_b.row(c1);
@@ -252,7 +273,7 @@ void LinkTransport::pull_vector(int n) {
         for (int k = 0; k < m_bins; ++k) w[c][k] += wc[k];
       } else {
         const float s =
-            static_cast<float>(cn.area * cn.axis[c] * (m_open.empty() ? 1.0 : m_open[child]));
+            static_cast<float>(cn.area * cn.axis[c] * (m_open.empty() ? 1.0 : m_source_open[child]));
         const float* bc = &m_node_b(child, 0);
         for (int k = 0; k < m_bins; ++k) w[c][k] += s * bc[k];
       }
@@ -266,7 +287,7 @@ void LinkTransport::radiate(int s, const float* factor, const Eigen::Vector3d& u
     m_classes->radiate(s, factor, f, value);
   } else if (m_vec[s] >= 0) {
     // Radiosity of the source weighted by its patches' projected areas toward u.
-    const double proj = projected(s, u);
+    const double proj = projected(s, u, false);
     const float sx = static_cast<float>(f * u.x() / proj),
                 sy = static_cast<float>(f * u.y() / proj),
                 sz = static_cast<float>(f * u.z() / proj);
@@ -285,7 +306,7 @@ void LinkTransport::receive(int n, const float* factor, const Eigen::Vector3d& u
     return;
   }
   // Patch k of the receiver gets n_k . I: power A_n * value, shared by projected area.
-  const double scale = m_tree.node(n).area / projected(n, -u);
+  const double scale = m_tree.node(n).area / projected(n, -u, true);
   for (int c = 0; c < 3; ++c) {
     const float s = static_cast<float>(-u[c] * scale);
     for (int k = 0; k < m_bins; ++k) in[c][k] += s * value[k];

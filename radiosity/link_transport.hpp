@@ -39,8 +39,12 @@ class LinkTransport {
   /// irradiance then reaches its parts in proportion to it (area-weighted, power kept), so that
   /// a patch covered by a lamp's or a box's back, or by a rail 1 mm above it, gets none of its
   /// cluster's light while its open neighbours get it.
+  /// node_open (per node, or empty): the receiving side's weights instead, each node's open
+  /// fraction at the scale of its parent (node_open_fractions); the radiating side keeps
+  /// open_fraction's. Both conserve the power a link delivers.
   LinkTransport(const ClusterTree& tree, const LinkSet& links, std::span<const float> width_nm,
-                bool gradient_push, std::span<const double> open_fraction = {});
+                bool gradient_push, std::span<const double> open_fraction = {},
+                std::span<const double> node_open = {});
 
   /// b: patches x bins radiosity (W m^-2 nm^-1); h: patches x bins irradiance out (same unit).
   /// Deterministic for any thread count.
@@ -93,7 +97,7 @@ class LinkTransport {
   void class_gradients(int n, int s, float f, const float* factor);
   Eigen::Vector3d links_gradient(int n, const std::vector<double>& bsum) const;
   std::vector<double> node_bsum(const RowMatrix& b) const;
-  double projected(int n, const Eigen::Vector3d& u) const;
+  double projected(int n, const Eigen::Vector3d& u, bool receiver) const;
   // Row c (0-2) of node n's 3 x bins vector block (non-flat nodes only).
   float* vec(std::vector<float>& v, int n, int c) { return &v[vec_at(n, c)]; }
   const float* vec(const std::vector<float>& v, int n, int c) const { return &v[vec_at(n, c)]; }
@@ -120,6 +124,9 @@ class LinkTransport {
   std::vector<Eigen::Vector3d> m_own_gradient;
   std::vector<double> m_open;  // per node: area mean of the patches' open fractions
   std::vector<Eigen::Vector3d> m_open_vector;  // per node: sum of A_k open_k n_k, m^2
+  // The same for the source side (pull, radiate): the patches' own open fractions.
+  std::vector<double> m_source_open;
+  std::vector<Eigen::Vector3d> m_source_open_vector;
 };
 
 }  // namespace relrad

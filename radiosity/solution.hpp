@@ -24,6 +24,9 @@ struct SolverReport {
   int max_iterations = 0;
   /// "converged" or "iteration cap".
   std::string stop_reason;
+  /// Passes whose iteration diverged with the enclosure-weighted push and ran again with the
+  /// patches' own weights (SolverOptions::enclosure_scale). Not serialised.
+  int plain_push_passes = 0;
   long long links = 0;             // links or matrix entries
   /// Links an element gathers over (those received at it and at every cluster holding it), of
   /// the last link build: median, 90th and 99th percentile and largest over the elements.

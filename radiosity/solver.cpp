@@ -7,7 +7,9 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
 
 #include <sys/resource.h>
@@ -26,6 +28,7 @@
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
 #include "radiosity/link_transport.hpp"
+#include "radiosity/node_open.hpp"
 #include "radiosity/reconstruct.hpp"
 
 namespace relrad {
@@ -182,13 +185,18 @@ void weight_links_by_radiosity(LinkTransport& transport, LinkSet& links,
   std::vector<float>().swap(links.source_seen);
 }
 
+/// Residual (power changed by a sweep over the emitted power) beyond which iterate stops as
+/// diverged.
+constexpr double max_sweep_change = 1e3;
+
 /// Jacobi iterations b = E + rho H(b) from the given b; h holds the last gathered irradiance.
 /// extrapolate: at the end, add the geometric tail of the slowest mode, lambda / (1 - lambda)
 /// times the last change (lambda the last residual ratio, at most 0.9): Jacobi from E rises
 /// monotonically with the change shrinking by about lambda per sweep (0.5-0.55 on the Cornell
 /// box), so the tail brings b closer to the fixed point than another sweep would. For a pass
-/// whose b only seeds the next pass; h is then not updated to match.
-void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& transport,
+/// whose b only seeds the next pass; h is then not updated to match. false: it diverged
+/// (max_sweep_change), b and h are then meaningless.
+bool iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& transport,
              const SolverOptions& options, bool extrapolate, RowMatrix& b, RowMatrix& h,
              SolverReport& report, const std::function<void(double)>& progress) {
   const PatchMesh& mesh = scene.mesh;
@@ -221,12 +229,24 @@ void iterate(const Scene& scene, const BinnedScene& binned, LinkTransport& trans
       report.stop_reason = "converged";
       break;
     }
+    // A sweep changes the radiosity's power by at most the emitted power times the
+    // interreflection gain (a few, for reflectances below 0.9): far beyond that, or not a
+    // number, the iteration is growing without bound.
+    if (!(report.residual < max_sweep_change)) return false;
   }
-  if (!extrapolate || done < 2 || !(ratio > 0.0 && ratio < 1.0)) return;
+  if (!extrapolate || done < 2 || !(ratio > 0.0 && ratio < 1.0)) return true;
   const float w = static_cast<float>(std::min(ratio, 0.9) / (1.0 - std::min(ratio, 0.9)));
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
     for (int i = r.begin(); i != r.end(); ++i) b.row(i) += w * (b.row(i) - next.row(i));
   });
+  return true;
+}
+
+[[noreturn]] void throw_diverged(const SolverReport& report) {
+  throw std::runtime_error("the radiosity iteration diverged (a sweep changed the power by " +
+                           std::to_string(report.residual) + " times the emitted power after " +
+                           std::to_string(report.iterations) +
+                           " iterations); no solution is written");
 }
 
 /// The scene's mean radiosity estimate, W m^-2 summed over bins: emitted power over area, times
@@ -270,11 +290,15 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   const std::vector<double> rho_max = max_reflectance(scene, binned);
   // Covered: closed within the gap at which the meshing counts a face as covering a plane.
   const double covered_m = covering_gap_of_diagonal * scene_diagonal(mesh);
-  const std::vector<double> open = options.open_push_rays > 0
-                                       ? open_fractions(mesh, engine, options.open_push_rays,
-                                                        options.seed, covered_m)
-                                       : std::vector<double>{};
+  const RayReach reach = options.open_push_rays > 0
+                             ? ray_reach(mesh, engine, options.open_push_rays, options.seed ^ 0x09e4ULL)
+                             : RayReach{};
+  const std::vector<double> open = open_fractions(reach, covered_m);
   const ClusterTree tree(mesh, binned.emission_w_m2, rho_max, options.class_links);
+  const std::vector<double> node_open =
+      reach.per > 0 && options.enclosure_scale > 0.0
+          ? node_open_fractions(tree, reach, covered_m, options.enclosure_scale)
+          : std::vector<double>{};
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
   lo.b_reference = reference_radiosity(scene, binned);
@@ -326,19 +350,30 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
     report.visibility_seconds += links.visibility_seconds;
     report.form_factor_seconds += seconds_since(t_ff);
     const auto t_solve = Clock::now();
-    LinkTransport transport(tree, links,
-                            std::span<const float>(binned.width.data(), binned.width.size()),
-                            options.gradient_push, open);
-    weight_links_by_radiosity(transport, links, b);
+    const std::span<const float> width(binned.width.data(), binned.width.size());
+    std::optional<LinkTransport> transport;
+    transport.emplace(tree, links, width, options.gradient_push, open, node_open);
+    weight_links_by_radiosity(*transport, links, b);
     // Earlier passes only feed the oracle's radiosity estimates: 1 % of the emitted power is
     // far below the refinement threshold's resolution, and the last pass starts from them.
     SolverOptions pass_options = options;
     if (!last) pass_options.tolerance = std::max(options.tolerance, 1e-2);
-    iterate(scene, binned, transport, pass_options, !last, b, h, report,
-            [&](double f) { progress(solve.c_str(), f); });
+    const RowMatrix b0 = node_open.empty() ? RowMatrix() : b;
+    const auto progress_solve = [&](double f) { progress(solve.c_str(), f); };
+    if (!iterate(scene, binned, *transport, pass_options, !last, b, h, report, progress_solve)) {
+      // Links whose form factors sum above 1 / rho somewhere (near-field quadrature) can make
+      // a growing mode once the enclosure weights gather a cluster's light onto a few open
+      // parts: that pass runs again with the patches' own weights.
+      if (node_open.empty()) throw_diverged(report);
+      ++report.plain_push_passes;
+      b = b0;
+      transport.emplace(tree, links, width, options.gradient_push, open);
+      if (!iterate(scene, binned, *transport, pass_options, !last, b, h, report, progress_solve))
+        throw_diverged(report);
+    }
     if (last && marks) {
-      if (options.gradient_marks) marks->gradient = transport.patch_irradiance_gradient(b, n);
-      if (options.penumbra_marks) marks->penumbra = transport.patch_penumbra_irradiance(b, n);
+      if (options.gradient_marks) marks->gradient = transport->patch_irradiance_gradient(b, n);
+      if (options.penumbra_marks) marks->penumbra = transport->patch_penumbra_irradiance(b, n);
     }
     report.solve_seconds += seconds_since(t_solve);
   }

@@ -71,6 +71,17 @@ struct SolverOptions {
   /// overlay gap: a frame's rail 1 mm above the niche floor, a book beside another).
   /// 0: uniformly.
   int open_push_rays = 16;
+  /// The push's weights at the scale of the cluster pushing (node_open_fractions): a part
+  /// whose hemisphere ends within enclosure_scale x that cluster's radius on more than half
+  /// its measure gets less of the cluster's light, down to its open part alone where that is
+  /// a quarter or less (node_open.hpp): the wall behind a finned radiator, the gaps between
+  /// cupboards, the slots between the fins. 0: only back sides and covering gaps close a part
+  /// (open_push_rays). The classroom at 40k patches and one round of up to 3 splits: 0.0519
+  /// -> 0.0487 against the path tracer at the same time; the Cornell box keeps its figures
+  /// (0.0227 and 0.0106 -> 0.0104 at its 500- and 1000-patch settings). A pass whose
+  /// iteration diverges with these weights runs again without them
+  /// (SolverReport::plain_push_passes).
+  double enclosure_scale = 1.0;
   /// Element subdivision: up to refine_rounds times, after a round's solve, every element
   /// whose radiosity jumps to a neighbour's by more than element_epsilon (radiosity/
   /// element_marks.hpp) is split in four (mesh/refine.hpp), and the solve runs again from the

@@ -40,11 +40,12 @@ TEST(OpenFractions, AFloorUnderAPlateOneMillimetreUpIsCoveredItsNeighbourIsOpen)
   const RayEngine engine(m);
   // Within 1 cm: the plate's face 1 mm up closes the covered half's hemisphere but for rays
   // leaving within about 1 degree of the floor.
-  const std::vector<double> covered = open_fractions(m, engine, 256, 1, 0.01);
+  const RayReach reach = ray_reach(m, engine, 256, 1);
+  const std::vector<double> covered = open_fractions(reach, 0.01);
   EXPECT_LT(mean_over(m, covered, 0), 0.05);
   EXPECT_GT(mean_over(m, covered, 1), 0.95) << "only rays skimming into the gap end that close";
   // Without a distance, only back sides close a hemisphere: the plate's front hides nothing.
-  const std::vector<double> backs_only = open_fractions(m, engine, 256, 1);
+  const std::vector<double> backs_only = open_fractions(reach);
   EXPECT_NEAR(mean_over(m, backs_only, 0), 1.0, 1e-12);
   EXPECT_NEAR(mean_over(m, backs_only, 1), 1.0, 1e-12);
 }

@@ -112,6 +112,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::visibility_epsilon),
       solver_key("open_push_rays", "rays per element for the open-fraction push (0 off)",
                  &SolverOptions::open_push_rays),
+      solver_key("enclosure_scale", "push weights: open beyond this x the pushing cluster's radius (0 off)",
+                 &SolverOptions::enclosure_scale),
       solver_key("penumbra_rays", "rays added to a partly blocked link (0 off)",
                  &SolverOptions::penumbra_rays),
       solver_key("kernel_visibility", "0/1: leaf links weight their shadow rays by the kernel",
