@@ -1,5 +1,6 @@
 #include "radiosity/link_sampler.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -45,6 +46,7 @@ void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass)
     c.count = 0;
     return;
   }
+  const double disc_m2 = std::max(a.area, b.area) / k_total;
   int n = 0;
   // A leaf's corners are fetched once for all its rays (a leaf samples only its patch).
   const Corners leaf_a = a.leaf() ? corners(a.patch) : Corners{},
@@ -65,7 +67,10 @@ void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass)
     const double ci = m_mesh.normal(i).dot(w), cj = -m_mesh.normal(j).dot(w);
     if (gk < 0.0) {
       if (ci <= 0.0 || cj <= 0.0 || d2 <= 0.0) continue;
-      gk = ci * cj / (std::numbers::pi * d2 * d2 * k_total);
+      // Bounded (cluster_kernel): with 1 / (pi d^2), the classroom's wall and a box file
+      // standing 1 mm before it, end points about 10 um apart, made one link's factor 6.6e8
+      // and the iteration diverge. Beyond pi d^2 = disc_m2 nothing changes.
+      gk = cluster_kernel(ci, cj, d2, disc_m2) / k_total;
     } else if (m_opt.kernel_weighted_visibility) {
       // The ray's point-to-point kernel for now; normalised below.
       gk = ci > 0.0 && cj > 0.0 && d2 > 0.0 ? ci * cj / (d2 * d2) : 0.0;

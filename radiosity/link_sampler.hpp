@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <numbers>
 
 #include <Eigen/Core>
 
@@ -39,6 +40,17 @@ struct Weights {
 inline std::uint64_t pair_key(int a, int b) {
   return static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32 |
          static_cast<std::uint32_t>(b);
+}
+
+/// The point-to-point kernel of a cluster pair's ray, 1 / m^2: cos_i cos_j / max(pi d^2,
+/// disc_m2) from ci = n_i . w, cj = -n_j . w, d2 = |w|^2 (w the ray's vector, m). disc_m2, the
+/// larger end's area per ray, caps a ray's share of the form factor (source area per ray x
+/// kernel) at cos_i cos_j in either direction, what a disc of that area gives at zero distance
+/// (Wallace et al. 1989); 1 / (pi d^2) is unbounded where two clusters touch. Farther than
+/// sqrt(disc_m2 / pi) it is the unbiased point-pair estimate. 0 where the ray leaves a back side.
+inline double cluster_kernel(double ci, double cj, double d2, double disc_m2) {
+  if (ci <= 0.0 || cj <= 0.0 || d2 <= 0.0) return 0.0;
+  return ci * cj / (d2 * std::max(std::numbers::pi * d2, disc_m2));
 }
 
 /// The shadow ray from p to q, points of patches i and j (never hit), t in (1e-4, 1 - 1e-4).

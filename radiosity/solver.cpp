@@ -166,12 +166,20 @@ std::vector<double> bin_sums(const RowMatrix& b, const Eigen::VectorXf& width) {
   return out;
 }
 
+/// Largest correction of the radiosity weighting. Where a source's weights show a receiver
+/// next to nothing (5.7e-14 W m^-2 from a cluster of the classroom's wall and box files whose
+/// rays saw 0.064), seen / shown is noise: unclamped it made one link's factor 6.6e8 and the
+/// iteration diverge. On the classroom's 40k + 3-split setting 1,365 links are above 8, and
+/// they carry 0.67 W m^-2 of irradiance in all, so the clamp changes no figure.
+constexpr float max_seen_over_shown = 8.0f;
+
 /// Radiosity weighting (SolverOptions::radiosity_weighted): each link from a cluster carries
 /// the transport its rays saw, where the source's radiosity lay under the earlier solve b,
 /// instead of the radiosity the transport shows from the source (its mean, projected or per
 /// class) times the mean geometry: its factor is scaled by seen / shown. The two differ where
 /// a cluster's bright part is nearer the receiver than its mean (the floor under the lamp seen
-/// from the ceiling above it), a systematic loss that only finer links removed.
+/// from the ceiling above it), a systematic loss that only finer links removed. The scale is
+/// at most max_seen_over_shown.
 void weight_links_by_radiosity(LinkTransport& transport, LinkSet& links,
                                const LinkTransport::RowMatrix& b) {
   if (links.source_seen.empty()) return;
@@ -180,7 +188,8 @@ void weight_links_by_radiosity(LinkTransport& transport, LinkSet& links,
                     [&](const tbb::blocked_range<long long>& r) {
                       for (long long l = r.begin(); l != r.end(); ++l)
                         if (links.source_seen[l] >= 0.0f && shown[l] > 0.0f)
-                          links.factor[l] *= links.source_seen[l] / shown[l];
+                          links.factor[l] *= std::min(links.source_seen[l] / shown[l],
+                                                      max_seen_over_shown);
                     });
   std::vector<float>().swap(links.source_seen);
 }

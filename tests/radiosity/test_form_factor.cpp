@@ -6,6 +6,7 @@
 
 #include "mesh/ray_engine.hpp"
 #include "radiosity/form_factor.hpp"
+#include "radiosity/link_sampler.hpp"
 #include "solver_scenes.hpp"
 
 namespace relrad {
@@ -106,6 +107,30 @@ TEST(FormFactor, Reciprocity) {
       ++pairs;
     }
   EXPECT_GT(pairs, 10);
+}
+
+}  // namespace
+}  // namespace relrad
+
+namespace relrad {
+namespace {
+
+// A cluster pair's ray kernel (link_sampler.hpp): beyond the disc's radius the point-to-point
+// kernel cos cos / (pi d^2) exactly; nearer, a ray's share of the form factor, the source's
+// area per ray times the kernel, stays at cos cos (a disc seen from zero distance), so that no
+// cluster link's factor exceeds 1 however close two clusters' end points fall.
+TEST(ClusterKernel, PointToPointBeyondTheDiscAndBoundedWhereClustersTouch) {
+  const double disc_m2 = 0.04 / 4;  // a 0.2 m x 0.2 m cluster end, 4 rays
+  const double cos_i = 0.6, cos_j = 0.8;
+  for (double d : {10.0, 0.1, 0.0565}) {  // the disc's radius sqrt(0.01 / pi) = 0.0564 m
+    const double k = link_build::cluster_kernel(cos_i * d, cos_j * d, d * d, disc_m2);
+    EXPECT_DOUBLE_EQ(k, cos_i * cos_j / (std::numbers::pi * d * d)) << d;
+  }
+  for (double d : {0.05, 1e-3, 1e-5, 1e-8}) {
+    const double k = link_build::cluster_kernel(cos_i * d, cos_j * d, d * d, disc_m2);
+    EXPECT_DOUBLE_EQ(disc_m2 * k, cos_i * cos_j) << d;
+  }
+  EXPECT_EQ(link_build::cluster_kernel(-0.1, 0.5, 1.0, disc_m2), 0.0) << "a back side";
 }
 
 }  // namespace
