@@ -38,6 +38,17 @@ inline Scene make_scene(std::vector<Surface> surfaces, std::vector<Material> mat
   return scene;
 }
 
+/// Area-weighted mean of a per-face value over the faces of one surface.
+inline double mean_over(const PatchMesh& m, const std::vector<double>& per_face, int surface) {
+  double sum = 0.0, area = 0.0;
+  for (int f = 0; f < m.face_count(); ++f)
+    if (m.surface(f) == surface) {
+      sum += m.area(f) * per_face[f];
+      area += m.area(f);
+    }
+  return sum / area;
+}
+
 /// Sum over bins of a patches x bins matrix row weighted by bin width: W m^-2.
 inline double band_total(const Scene& scene, const Eigen::MatrixXf& m, int row) {
   double s = 0.0;

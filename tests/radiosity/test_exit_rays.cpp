@@ -6,10 +6,12 @@
 #include "mesh/primitives.hpp"
 #include "mesh/ray_engine.hpp"
 #include "radiosity/exit_rays.hpp"
+#include "solver_scenes.hpp"
 
 namespace relrad {
 namespace {
 
+using test::mean_over;
 using V = Eigen::Vector3d;
 
 // A 1 m floor (y = 0, facing up) in two halves, x < 0.5 and x > 0.5, and a plate facing down
@@ -21,16 +23,6 @@ PatchMesh covered_floor() {
   m.append(make_rectangle(V(0.5, 0, 0), V(0, 0, 1), V(0.5, 0, 0)), 0, "open");
   m.append(make_rectangle(V(-0.01, 0.001, -0.01), V(0.51, 0, 0), V(0, 0, 1.02)), 0, "plate");
   return m;
-}
-
-double mean_over(const PatchMesh& m, const std::vector<double>& v, int surface) {
-  double sum = 0.0, area = 0.0;
-  for (int f = 0; f < m.face_count(); ++f)
-    if (m.surface(f) == surface) {
-      sum += m.area(f) * v[f];
-      area += m.area(f);
-    }
-  return sum / area;
 }
 
 TEST(OpenFractions, AFloorUnderAPlateOneMillimetreUpIsCoveredItsNeighbourIsOpen) {

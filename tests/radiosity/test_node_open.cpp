@@ -16,6 +16,7 @@
 namespace relrad {
 namespace {
 
+using test::mean_over;
 using V = Eigen::Vector3d;
 
 constexpr double kPlateHeight = 0.04;  // m
@@ -34,16 +35,6 @@ Scene plate_scene(double edge_m) {
   s.push_back(test::surface(make_box(V(-1, -0.01, -1), V(3, 1, 3), true), 2, 4 * edge_m, "sky"));
   return test::make_scene(std::move(s), {test::material(0.5), test::material(0.0),
                                          test::material(0.0, std::numbers::pi)});
-}
-
-double mean_over(const PatchMesh& m, const std::vector<double>& per_face, int surface) {
-  double sum = 0.0, area = 0.0;
-  for (int f = 0; f < m.face_count(); ++f)
-    if (m.surface(f) == surface) {
-      sum += m.area(f) * per_face[f];
-      area += m.area(f);
-    }
-  return sum / area;
 }
 
 // Per node: 0 when its patches all lie under the plate (the covered floor and the plate's
