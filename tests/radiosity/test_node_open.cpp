@@ -124,19 +124,24 @@ double sky_fraction(const PatchMesh& m, const RayEngine& engine, const V& p, int
 }
 
 // With the floor black to itself (flat), the plate and the sky black, the floor's radiosity is
-// 0.5 x its direct irradiance (W m^-2 per nm). A coarse link threshold lets a cluster link from the emitter
-// reach clusters that hold covered and open floor alike: the weights keep its light off the
-// covered part.
+// 0.5 x its direct irradiance (W m^-2 per nm). A coarse link threshold lets a cluster link from
+// the sky reach clusters that hold covered and open floor alike: the weights keep its light off
+// the covered part.
 TEST(NodeOpen, TheFloorUnderAPlateGetsTheLightItsEdgesLetIn) {
   const Scene scene = plate_scene(0.1);
   const RayEngine engine(scene.mesh);
+  // The area mean: one point in each cell of a 40 x 40 grid over the half, at random within
+  // it (the covered half's light lies within a few cm of its edges).
   double reference[2] = {0.0, 0.0};
   for (int half = 0; half < 2; ++half) {
-    constexpr int n = 20;  // points on a 20 x 20 grid over the half, cell centres
+    constexpr int n = 40;
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        reference[half] += 0.5 * std::numbers::pi * sky_fraction(
-            scene.mesh, engine, V(half + (i + 0.5) / n, 0.0, 2.0 * (j + 0.5) / n), 4096) / (n * n);
+      for (int j = 0; j < n; ++j) {
+        const double x = half + (i + hash_uniform(11, half, i * n + j, 0)) / n;
+        const double z = 2.0 * (j + hash_uniform(11, half, i * n + j, 1)) / n;
+        reference[half] += 0.5 * std::numbers::pi *
+                           sky_fraction(scene.mesh, engine, V(x, 0.0, z), 1024) / (n * n);
+      }
   }
   SolverOptions options;
   options.refine_epsilon = 0.2;
@@ -151,13 +156,14 @@ TEST(NodeOpen, TheFloorUnderAPlateGetsTheLightItsEdgesLetIn) {
     EXPECT_EQ(s.report.plain_push_passes, 0);
   }
   // Without the weights the coarse links' light reaches the covered floor as if the plate
-  // were not there: 3.8x the reference. With them 1.55x: what is left comes from the
+  // were not there: 3.2x the reference. With them 1.3x: what is left comes from the
   // isotropic open fraction at each cluster's scale, not from the directions of its links.
-  // Bounds: the measured errors (+2.78, +0.55; open -0.099, -0.019) with a margin for the
-  // seed; the reference's own noise (400 points x 4096 rays) is 0.4% on the covered half.
-  EXPECT_GT(error[0][0], 2.0) << "the scene does not exercise the weights";
-  EXPECT_LT(error[1][0], 0.75);
-  EXPECT_LT(std::abs(error[1][1]), 0.04);
+  // Bounds: the measured errors (+2.19, +0.31; open -0.097, -0.017) with a margin for the
+  // seed; the reference's own spread is about 1% (0.0655-0.0668 W m^-2 per nm for three
+  // seeds of its points).
+  EXPECT_GT(error[0][0], 1.5) << "the scene does not exercise the weights";
+  EXPECT_LT(error[1][0], 0.4);
+  EXPECT_LT(std::abs(error[1][1]), 0.03);
   EXPECT_LT(std::abs(error[1][1]), std::abs(error[0][1]));
 }
 
