@@ -41,17 +41,20 @@ std::vector<Ray> cosine_rays(const PatchMesh& mesh, int i, int side, std::uint64
   return batch;
 }
 
+// Whether a ray that hit a face met its back side (the face's normal along the ray).
+bool ends_on_back(const PatchMesh& mesh, const Ray& ray, const Hit& hit) {
+  return mesh.normal(hit.face).dot(ray.direction.cast<double>()) > 0.0;
+}
+
 }  // namespace
 
 // Lamps get more rays than the rest: 16 rays on the Cornell lamp's 70 patches gave an escaped
 // fraction of 0.203 instead of 0.187, a 2 % energy error.
 Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                     std::span<const double> power, std::uint64_t seed, int max_rays,
-                     double near_m) {
+                     std::span<const double> power, std::uint64_t seed, int max_rays) {
   const double total = std::max(std::accumulate(power.begin(), power.end(), 0.0), 1e-300);
   const double budget = static_cast<double>(std::max(rays, 1)) * mesh.face_count();
   Exits out{std::vector<double>(mesh.face_count(), 0.0),
-            std::vector<double>(mesh.face_count(), 0.0),
             std::vector<double>(mesh.face_count(), 0.0)};
   tbb::parallel_for(0, mesh.face_count(), [&](int i) {
     const double want = std::clamp(budget * power[i] / total, static_cast<double>(rays),
@@ -60,15 +63,13 @@ Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
     const std::vector<Ray> batch = cosine_rays(mesh, i, side, seed);
     std::vector<Hit> hit(batch.size());
     engine.closest_hit(batch, hit);
-    int escaped = 0, back = 0, near = 0;
+    int escaped = 0, back = 0;
     for (std::size_t k = 0; k < batch.size(); ++k) {
       if (hit[k].face < 0) ++escaped;
-      else if (mesh.normal(hit[k].face).dot(batch[k].direction.cast<double>()) > 0.0) ++back;
-      else if (hit[k].t < near_m) ++near;  // unit directions: t in m
+      else if (ends_on_back(mesh, batch[k], hit[k])) ++back;
     }
     out.escape[i] = static_cast<double>(escaped) / batch.size();
     out.back[i] = static_cast<double>(back) / batch.size();
-    out.near[i] = static_cast<double>(near) / batch.size();
   });
   return out;
 }
@@ -92,7 +93,7 @@ RayReach ray_reach(const PatchMesh& mesh, const RayEngine& engine, int rays, std
     float* d = &out.distance_m[static_cast<std::size_t>(i) * out.per];
     for (int k = 0; k < out.per; ++k) {
       if (hit[k].face < 0) d[k] = std::numeric_limits<float>::infinity();
-      else if (mesh.normal(hit[k].face).dot(batch[k].direction.cast<double>()) > 0.0) d[k] = 0.0f;
+      else if (ends_on_back(mesh, batch[k], hit[k])) d[k] = 0.0f;
       else d[k] = hit[k].t;  // unit directions: t in m
     }
     std::sort(d, d + out.per);

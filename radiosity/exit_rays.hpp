@@ -13,10 +13,9 @@ class RayEngine;
 
 /// Per patch, the fractions of its cosine-weighted hemisphere (stratified rays) that escape the
 /// scene and that end on the back side of a one-sided surface (a lamp's back, seen from the
-/// ceiling): no link carries that power, the back side absorbs it. near: the fraction that
-/// ends on a front side closer than exit_fractions' near_m (a rail 1 mm above a sill).
+/// ceiling): no link carries that power, the back side absorbs it.
 struct Exits {
-  std::vector<double> escape, back, near;
+  std::vector<double> escape, back;
 };
 
 /// Exits of every patch from at least `rays` cosine rays; patches carrying a large share of the
@@ -24,8 +23,7 @@ struct Exits {
 /// max_rays, so that the escaped-power figure is not dominated by the sampling noise of a few
 /// lamp patches. Deterministic: stratified rays from (seed, patch, ray).
 Exits exit_fractions(const PatchMesh& mesh, const RayEngine& engine, int rays,
-                     std::span<const double> power, std::uint64_t seed, int max_rays = 4096,
-                     double near_m = 0.0);
+                     std::span<const double> power, std::uint64_t seed, int max_rays = 4096);
 
 /// Per element, how far (m) each of its `per` stratified cosine rays travels before it ends:
 /// 0 on a back side, +inf where it escapes the scene; sorted, element i's at

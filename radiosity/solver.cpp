@@ -446,7 +446,6 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
 
   RowMatrix b = binned.emitted, h = RowMatrix::Zero(scene.mesh.face_count(), binned.emitted.cols());
   Exits exits{std::vector<double>(scene.mesh.face_count(), 0.0),
-              std::vector<double>(scene.mesh.face_count(), 0.0),
               std::vector<double>(scene.mesh.face_count(), 0.0)};
   if (scene.mesh.face_count() > 0 && binned.emitted_w > 0.0) {
     // Rounds that only decide where to split run at a coarser link threshold (their links
