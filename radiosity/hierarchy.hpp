@@ -38,6 +38,10 @@ struct LinkOptions {
   /// (source radiosity estimate) x (largest receiver reflectance) [x variation, below]
   /// <= epsilon * b_reference; otherwise the larger node is split.
   double epsilon = 0.01;
+  /// Links whose source holds an emitter weigh their error this many times (>= 1): direct
+  /// light carries the sharp shadows and falloffs that a coarse link smears, and its error is
+  /// not averaged away by further bounces (SolverOptions::emitter_epsilon).
+  double emitter_factor = 1.0;
   /// Weight the transport by the relative variation of the kernel over the pair,
   /// min(1, 2 (r_a + r_b) / d): an estimate of the link's error rather than its size. Off: on
   /// the Cornell box it gives fewer links but a larger error per link than a smaller epsilon

@@ -134,10 +134,12 @@ double LinkOracle::error(const ClusterNode& a, int ia, const ClusterNode& b, int
   // nodes, about 2 (r_a + r_b) / d for the 1 / d^2 falloff (Holzschuch-Sillion style).
   const double variation =
       m_opt.variation_weighted ? std::min(1.0, 2.0 * (a.radius + b.radius) / d) : 1.0;
+  const double from_b = b.max_emission > 0.0 ? m_opt.emitter_factor : 1.0,
+               from_a = a.max_emission > 0.0 ? m_opt.emitter_factor : 1.0;
   const double err_a = form_factor_bound(a, b) * estimate(ib) * a.max_reflectance * variation *
-                       area_weight(a);
+                       area_weight(a) * from_b;
   const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation *
-                       area_weight(b);
+                       area_weight(b) * from_a;
   return std::max(err_a, err_b);
 }
 

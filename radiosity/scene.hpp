@@ -23,6 +23,7 @@ struct Material {
 /// SolverOptions' defaults, and `relrad solve`'s options override them (apply in solver.hpp).
 struct SceneSolverSettings {
   std::optional<double> link_threshold;  // SolverOptions::refine_epsilon, dimensionless
+  std::optional<double> emitter_link_threshold;  // SolverOptions::emitter_epsilon, dimensionless
   std::optional<int> refine_rounds;
   std::optional<double> refine_jump;     // SolverOptions::element_epsilon, dimensionless
   std::optional<int> split_levels;

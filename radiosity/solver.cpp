@@ -321,6 +321,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   lo.variation_weighted = options.variation_weighted;
   lo.seed = options.seed;
   lo.visibility_epsilon = options.visibility_epsilon;
+  lo.emitter_factor = options.emitter_factor();
   lo.check_links = options.check_links;
   // Pass 1: coarse links from emission estimates; pass 2 (BF refinement): links rebuilt from
   // the pass-1 radiosities at the requested threshold, solved from the pass-1 solution.
@@ -453,6 +454,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
     // threshold asked for.
     SolverOptions coarse = options;
     coarse.refine_epsilon *= options.round_epsilon_factor;
+    coarse.emitter_epsilon *= options.round_epsilon_factor;
     for (int round = 0;; ++round) {
       const bool more = round < options.refine_rounds &&
                         scene.mesh.face_count() < options.max_elements;
@@ -532,6 +534,7 @@ SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettin
     if (value && !overridden(name)) field = *value;
   };
   take("link_threshold", scene.link_threshold, options.refine_epsilon);
+  take("emitter_link_threshold", scene.emitter_link_threshold, options.emitter_epsilon);
   take("refine_rounds", scene.refine_rounds, options.refine_rounds);
   take("refine_jump", scene.refine_jump, options.element_epsilon);
   take("split_levels", scene.split_levels, options.split_levels);

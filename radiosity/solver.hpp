@@ -23,6 +23,20 @@ struct SolverOptions {
   /// otherwise the cluster is split, down to single patches. Smaller is more accurate and costs
   /// more links (roughly 1 / refine_epsilon links per patch).
   double refine_epsilon = 0.005;
+  /// The link threshold of links whose source holds an emitter (the same scale; 0: refine_
+  /// epsilon; above it: refine_epsilon). Direct light needs finer links than interreflection:
+  /// a window's light grazing the ceiling past a luminaire's housing, or a lamp's past a
+  /// desk, leaves a shadow that a link to the whole ceiling cluster spreads over its parts.
+  /// The classroom at 40k patches and one round of up to 3 splits, against the path tracer:
+  /// refine_epsilon 0.02 alone 0.0487 in 30.3 s wall; 0.03 with this 0.009, 0.0445 in 31.0 s;
+  /// with 0.005, 0.0425 in 34.6 s (0.007 alone: 0.0415 in 44 s). The Cornell box's one small
+  /// lamp is linked element to element at any threshold: its figures hardly move.
+  double emitter_epsilon = 0.0;
+  /// LinkOptions::emitter_factor for these thresholds: refine_epsilon / emitter_epsilon, >= 1.
+  double emitter_factor() const {
+    return emitter_epsilon > 0.0 && emitter_epsilon < refine_epsilon ? refine_epsilon / emitter_epsilon
+                                                                      : 1.0;
+  }
   /// Link refinement passes: 1 refines from emission estimates only; 2 first solves with
   /// refine_epsilon x first_pass_factor, then rebuilds the links from that solution's
   /// radiosities (BF refinement) and solves again from it.
@@ -151,8 +165,8 @@ inline constexpr SettingRange max_elements_range{1, 10000000};
 
 /// options with the scene file's accuracy settings in place of the fields that are not
 /// overridden (given on the command line, say): overridden(name) tells, for the names
-/// "link_threshold", "refine_rounds", "refine_jump", "split_levels", "min_element_m",
-/// "max_elements".
+/// "link_threshold", "emitter_link_threshold", "refine_rounds", "refine_jump", "split_levels",
+/// "min_element_m", "max_elements".
 SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettings& scene,
                                   const std::function<bool(const char*)>& overridden);
 

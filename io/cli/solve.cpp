@@ -185,6 +185,13 @@ CommandAction add_solve_command(CLI::App& app) {
                  "more accurate and makes more links")
       ->check(CLI::Range(link_threshold_range.min, link_threshold_range.max))
       ->capture_default_str();
+  given["emitter_link_threshold"] = app.add_option("--emitter-link-threshold",
+                 args->solver.emitter_epsilon,
+                 "Link threshold of the links that bring an emitter's light (direct light), on "
+                 "the scale of --link-threshold; 0: --link-threshold. A smaller value resolves "
+                 "the shadows of light sources without refining all interreflection")
+      ->check(CLI::Range(0.0, link_threshold_range.max))
+      ->capture_default_str();
   given["refine_rounds"] = app.add_option("--refine-rounds", args->solver.refine_rounds,
                  "Element subdivision rounds: after each, elements whose radiosity jumps to a "
                  "neighbour's, or varies across them, by more than --refine-jump are split in "

@@ -84,6 +84,8 @@ const std::vector<Key>& keys() {
       solver_key("epsilon", "link refinement threshold (SolverOptions::refine_epsilon)",
                  &SolverOptions::refine_epsilon),
       solver_key("refine_epsilon", "the same as epsilon", &SolverOptions::refine_epsilon),
+      solver_key("emitter_epsilon", "link threshold of links from emitters (0: epsilon)",
+                 &SolverOptions::emitter_epsilon),
       solver_key("shadow_rays", "shadow rays per link", &SolverOptions::shadow_rays),
       solver_key("refine_passes", "link refinement passes", &SolverOptions::refine_passes),
       solver_key("first_pass_factor", "epsilon factor of the first pass",

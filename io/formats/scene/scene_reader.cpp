@@ -160,10 +160,12 @@ SceneSolverSettings SceneReader::read_solver(const JsonNode& root) {
   SceneSolverSettings settings;
   const auto node = m_checker.member(root, "solver", false);
   if (!node || !m_checker.expect_object(*node)) return settings;
-  m_checker.check_keys(*node, {"link_threshold", "refine_rounds", "refine_jump", "split_levels",
-                               "min_element_m", "max_elements"});
+  m_checker.check_keys(*node, {"link_threshold", "emitter_link_threshold", "refine_rounds",
+                               "refine_jump", "split_levels", "min_element_m", "max_elements"});
   auto range = [](SettingRange r) { return between(r.min, r.max); };
   settings.link_threshold = m_checker.number(*node, "link_threshold", false, range(link_threshold_range));
+  settings.emitter_link_threshold =
+      m_checker.number(*node, "emitter_link_threshold", false, range(link_threshold_range));
   settings.refine_rounds = m_checker.integer(*node, "refine_rounds", false, range(refine_rounds_range));
   settings.refine_jump = m_checker.number(*node, "refine_jump", false, range(refine_jump_range));
   settings.split_levels = m_checker.integer(*node, "split_levels", false, range(split_levels_range));

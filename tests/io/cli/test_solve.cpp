@@ -87,6 +87,36 @@ TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
   fs::remove_all(dir);
 }
 
+// The emitter threshold from the scene file or the command line: the lamp's links get finer
+// (more links), the option overrides the file's value, and the same value gives the same links.
+TEST(SolveCli, EmitterLinkThresholdFromTheSceneOrTheCommandLine) {
+  const fs::path dir = folder("emitter_threshold");
+  // A lamp panel of 0.8 m x 0.8 m: dim enough per m^2 that the threshold 0.1 links it to
+  // clusters (the small lamp's links are between elements at any threshold).
+  std::string panel = box_scene;
+  panel.replace(panel.find("[0.4, 0.99, 0.4]"), 16, "[0.1, 0.99, 0.1]");
+  panel.replace(panel.find("[0, 0, 0.2]"), 11, "[0, 0, 0.8]");
+  panel.replace(panel.find("[0.2, 0, 0]"), 11, "[0.8, 0, 0]");
+  std::string scene = panel, plain_scene = panel;
+  scene.replace(scene.find(R"("meshing")"), 0,
+                R"("solver": {"link_threshold": 0.1, "emitter_link_threshold": 0.005}, )");
+  plain_scene.replace(plain_scene.find(R"("meshing")"), 0, R"("solver": {"link_threshold": 0.1}, )");
+  write_bytes(dir / "box.json", scene);
+  write_bytes(dir / "plain.json", plain_scene);
+  auto links = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
+    const auto r = run_relrad("solve -q " + (dir / scene_name).string() + " -o " +
+                              (dir / out).string() + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read_solution(dir / out).report.links;
+  };
+  const long long plain = links("plain.json", "plain.vtp", "");
+  const long long from_scene = links("box.json", "scene.vtp", "");
+  EXPECT_GT(from_scene, plain);
+  EXPECT_EQ(links("plain.json", "option.vtp", " --emitter-link-threshold 0.005"), from_scene);
+  EXPECT_EQ(links("box.json", "overridden.vtp", " --emitter-link-threshold 0"), plain);
+  fs::remove_all(dir);
+}
+
 TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
   // The cap counts the process's resident baseline (~150-165 MB of libraries and the scene):
   // 200 MB leaves 35-50 MB. 400 patches fit (links about 4 MB), and so does the first round
@@ -110,6 +140,7 @@ TEST(SolveCli, AccuracyOptionsOutOfRangeAreUsageErrors) {
   const fs::path dir = folder("range");
   write_bytes(dir / "box.json", box_scene);
   for (const char* bad : {"--link-threshold 0", "--link-threshold 2", "--refine-rounds 9",
+                          "--emitter-link-threshold -0.1", "--emitter-link-threshold 2",
                           "--refine-jump -1", "--split-levels 0", "--split-levels 5",
                           "--min-element -0.1", "--max-elements 0"}) {
     const auto run = run_relrad("solve -q " + (dir / "box.json").string() + " -o " +
