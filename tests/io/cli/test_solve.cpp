@@ -59,6 +59,14 @@ TEST(SolveCli, SubdivisionSplitsElementsAndRecordsTheirPatches) {
   fs::remove_all(dir);
 }
 
+// `relrad solve -q dir/scene -o dir/out extra`, which must succeed; the solution it wrote.
+Solution solve_in(const fs::path& dir, const std::string& scene, const std::string& out,
+                  const std::string& extra) {
+  const auto r = run_relrad("solve -q " + (dir / scene).string() + " -o " + (dir / out).string() + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return read_solution(dir / out);
+}
+
 // The scene file's "solver" section sets the accuracy; an option given on the command line
 // overrides the same setting and leaves the others.
 TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
@@ -69,10 +77,7 @@ TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
   write_bytes(dir / "box.json", scene);
   write_bytes(dir / "plain.json", box_scene);
   auto solve = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
-    const auto r = run_relrad("solve -q " + (dir / scene_name).string() + " -o " +
-                              (dir / out).string() + extra);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return read_solution(dir / out).scene.mesh.face_count();
+    return solve_in(dir, scene_name, out, extra).scene.mesh.face_count();
   };
   const int plain = solve("plain.json", "plain.vtp", "");
   const int from_scene = solve("box.json", "scene.vtp", "");
@@ -104,10 +109,7 @@ TEST(SolveCli, EmitterLinkThresholdFromTheSceneOrTheCommandLine) {
   write_bytes(dir / "box.json", scene);
   write_bytes(dir / "plain.json", plain_scene);
   auto links = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
-    const auto r = run_relrad("solve -q " + (dir / scene_name).string() + " -o " +
-                              (dir / out).string() + extra);
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return read_solution(dir / out).report.links;
+    return solve_in(dir, scene_name, out, extra).report.links;
   };
   const long long plain = links("plain.json", "plain.vtp", "");
   const long long from_scene = links("box.json", "scene.vtp", "");
