@@ -188,8 +188,9 @@ CommandAction add_solve_command(CLI::App& app) {
   given["emitter_link_threshold"] = app.add_option("--emitter-link-threshold",
                  args->solver.emitter_epsilon,
                  "Link threshold of the links that bring an emitter's light (direct light), on "
-                 "the scale of --link-threshold; 0: --link-threshold. A smaller value resolves "
-                 "the shadows of light sources without refining all interreflection")
+                 "the scale of --link-threshold; 0, or a value above --link-threshold: "
+                 "--link-threshold. A smaller value resolves the shadows of light sources "
+                 "without refining all interreflection")
       ->check(CLI::Range(0.0, link_threshold_range.max))
       ->capture_default_str();
   given["refine_rounds"] = app.add_option("--refine-rounds", args->solver.refine_rounds,
