@@ -124,22 +124,30 @@ int main(int argc, char** argv) {
   }
   // The room: the classroom example (patch_count 20000, 32 bins) at two link thresholds, and
   // with a subdivision round of up to three splits (the guard checks it with the elements it
-  // makes; "up front" is then the meshing's patches only).
+  // makes; "up front" is then the meshing's patches only), also with the emitters' links at
+  // their own threshold (which the up-front estimate does not know of).
   const std::string room = std::string(RELRAD_SOURCE_DIR) + "/examples/classroom/classroom.json";
-  for (const double threshold : {0.005, 0.02, -0.02}) {
+  struct RoomRow {
+    double threshold, emitter_threshold;
+    bool round;
+  };
+  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false}, {0.02, 0.0, false},
+                                                 {0.02, 0.0, true}, {0.03, 0.009, true}}) {
     std::string arguments = "solve " + room;
-    arguments += " --link-threshold " + std::to_string(std::abs(threshold));
-    if (threshold < 0.0) arguments += " --refine-rounds 1 --refine-jump 0.2 --split-levels 3";
+    arguments += " --link-threshold " + std::to_string(row.threshold);
+    if (row.emitter_threshold > 0.0)
+      arguments += " --emitter-link-threshold " + std::to_string(row.emitter_threshold);
+    if (row.round) arguments += " --refine-rounds 1 --refine-jump 0.2 --split-levels 3";
     arguments += " -o " + (dir / "room.vtp").string();
     const Run r = run(relrad, arguments, dir / "log");
     const double elements = number_after(r.output, "solved ");
     const double links = number_after(r.output, "links ");
-    char what[96];
-    std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s (%.0f links/el.)",
-                  std::abs(threshold), threshold < 0.0 ? ", 1 round of 3 splits" : "",
-                  links / elements);
-    print_solve(what, elements, 32, links, relrad::expected_links(20000, std::abs(threshold)),
-                baseline, r.peak_mb, threshold < 0.0);
+    char what[128];
+    std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s%s (%.0f links/el.)",
+                  row.threshold, row.emitter_threshold > 0.0 ? ", emitters 0.009" : "",
+                  row.round ? ", 1 round of 3 splits" : "", links / elements);
+    print_solve(what, elements, 32, links, relrad::expected_links(20000, row.threshold),
+                baseline, r.peak_mb, row.round);
   }
   std::string wavelengths = "400";
   for (int nm = 405; nm <= 715; nm += 5) {
