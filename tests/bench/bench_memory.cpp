@@ -142,10 +142,13 @@ int main(int argc, char** argv) {
     const Run r = run(relrad, arguments, dir / "log");
     const double elements = number_after(r.output, "solved ");
     const double links = number_after(r.output, "links ");
+    char emitters[48] = "";
+    if (row.emitter_threshold > 0.0)
+      std::snprintf(emitters, sizeof emitters, ", emitters %g", row.emitter_threshold);
     char what[128];
     std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s%s (%.0f links/el.)",
-                  row.threshold, row.emitter_threshold > 0.0 ? ", emitters 0.009" : "",
-                  row.round ? ", 1 round of 3 splits" : "", links / elements);
+                  row.threshold, emitters, row.round ? ", 1 round of 3 splits" : "",
+                  links / elements);
     print_solve(what, elements, 32, links, relrad::expected_links(20000, row.threshold),
                 baseline, r.peak_mb, row.round);
   }

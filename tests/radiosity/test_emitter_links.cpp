@@ -3,9 +3,11 @@
 // form factor to the lamp's visible rectangle (no code shared with the solver).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "closed_forms.hpp"
 #include "solver_scenes.hpp"
 
 namespace relrad {
@@ -17,31 +19,14 @@ constexpr double kLampHeight = 1.0, kPlateHeight = 0.5, kPlateEdgeX = 0.5;
 constexpr double kLamp0 = 0.4, kLamp1 = 0.6;  // the lamp's square, x and y, m
 constexpr double kFloorRho = 0.5;
 
-// Form factor from a point facing +z to the rectangle [0, x] x [0, y] of the parallel plane h
-// above it, the point under the corner (0, 0) (the classical corner formula).
-double corner_factor(double x, double y, double h) {
-  const double a = x / h, b = y / h, sa = std::sqrt(1.0 + a * a), sb = std::sqrt(1.0 + b * b);
-  return (a / sa * std::atan(b / sa) + b / sb * std::atan(a / sb)) / (2.0 * std::numbers::pi);
-}
-
-// Signed corner sum for the rectangle [x0, x1] x [y0, y1] seen from (px, py), h below it.
-double rectangle_factor(double px, double py, double x0, double x1, double y0, double y1,
-                        double h) {
-  if (x1 <= x0 || y1 <= y0) return 0.0;
-  const auto f = [&](double x, double y) {
-    const double dx = x - px, dy = y - py;
-    return std::copysign(1.0, dx) * std::copysign(1.0, dy) *
-           corner_factor(std::abs(dx), std::abs(dy), h);
-  };
-  return f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0);
-}
-
 // The floor point's form factor to the part of the lamp it sees past the plate (which covers
 // x >= kPlateEdgeX at kPlateHeight): a lamp point q is hidden when the segment crosses the
 // plate's height at x >= the edge, i.e. q.x >= px + (edge - px) h_lamp / h_plate.
 double visible_lamp_factor(double px, double py) {
   const double cut = px + (kPlateEdgeX - px) * kLampHeight / kPlateHeight;
-  return rectangle_factor(px, py, kLamp0, std::min(kLamp1, cut), kLamp0, kLamp1, kLampHeight);
+  const double x1 = std::min(kLamp1, cut);
+  return x1 > kLamp0 ? test::rectangle_form_factor(px, py, kLampHeight, kLamp0, x1, kLamp0, kLamp1)
+                     : 0.0;
 }
 
 Scene penumbra_scene() {
@@ -105,13 +90,13 @@ TEST(EmitterLinks, FactorIsTheRatioOfTheThresholdsAndNeverCoarsens) {
 TEST(EmitterLinks, TheClosedFormSeesTheWholeLampOrNoneAtThePenumbrasEnds) {
   const double h = kLampHeight, half = 0.1;
   // A centred square of side 2 half: four corner rectangles.
-  EXPECT_NEAR(rectangle_factor(0.5, 0.5, 0.4, 0.6, 0.4, 0.6, h), 4.0 * corner_factor(half, half, h),
-              1e-15);
-  EXPECT_NEAR(visible_lamp_factor(0.4, 0.5), rectangle_factor(0.4, 0.5, 0.4, 0.6, 0.4, 0.6, h),
+  EXPECT_NEAR(test::rectangle_form_factor(0.5, 0.5, h, 0.4, 0.6, 0.4, 0.6),
+              4.0 * test::corner_form_factor(half, half, h), 1e-15);
+  EXPECT_NEAR(visible_lamp_factor(0.4, 0.5), test::rectangle_form_factor(0.4, 0.5, h, 0.4, 0.6, 0.4, 0.6),
               1e-15);
   EXPECT_EQ(visible_lamp_factor(0.6, 0.5), 0.0);
   // A small square far below: F -> A cos^2 / (pi r^2).
-  EXPECT_NEAR(rectangle_factor(0.5, 0.5, 0.49, 0.51, 0.49, 0.51, 10.0),
+  EXPECT_NEAR(test::rectangle_form_factor(0.5, 0.5, 10.0, 0.49, 0.51, 0.49, 0.51),
               4e-4 / (std::numbers::pi * 100.0), 1e-9);
 }
 

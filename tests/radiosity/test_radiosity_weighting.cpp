@@ -5,33 +5,13 @@
 #include <cmath>
 #include <numbers>
 
+#include "closed_forms.hpp"
 #include "solver_scenes.hpp"
 
 namespace relrad {
 namespace {
 
 using V = Eigen::Vector3d;
-
-// Form factor from a point at height h above one corner of an a x b rectangle in a parallel
-// plane, facing it (the classic closed form, e.g. Howell's catalogue, case B-3).
-double corner_form_factor(double a, double b, double h) {
-  const double x = a / h, y = b / h;
-  return (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
-          y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y))) /
-         (2 * std::numbers::pi);
-}
-
-// From a point (px, py, h) facing down to the rectangle [x0, x1] x [y0, y1] of the plane z = 0,
-// by superposition of corner rectangles (signed extents).
-double rectangle_form_factor(double px, double py, double h, double x0, double x1, double y0,
-                             double y1) {
-  const auto signed_corner = [h](double a, double b) {
-    return (a < 0) != (b < 0) ? -corner_form_factor(std::abs(a), std::abs(b), h)
-                              : corner_form_factor(std::abs(a), std::abs(b), h);
-  };
-  return signed_corner(x1 - px, y1 - py) - signed_corner(x0 - px, y1 - py) -
-         signed_corner(x1 - px, y0 - py) + signed_corner(x0 - px, y0 - py);
-}
 
 // A 5 cm receiver 0.5 m above a floor of two emitters: a bright 0.5 m square under it and a
 // dim 2 x 0.5 m strip beside it. Links coarse enough (epsilon 50) to take parts of the floor as
@@ -60,8 +40,8 @@ TEST(RadiosityWeighting, AClusterBrightUnderTheReceiverSendsWhatItsPartsSend) {
       for (double v0 : {0.0, 0.5})
         for (double v1 : g) {
           const double px = 0.225 + 0.05 * (u0 + 0.5 * u1), py = 0.225 + 0.05 * (v0 + 0.5 * v1);
-          exact += (bright * rectangle_form_factor(px, py, h, 0, 0.5, 0, 0.5) +
-                    dim * rectangle_form_factor(px, py, h, 0.5, 2.5, 0, 0.5)) / 16;
+          exact += (bright * test::rectangle_form_factor(px, py, h, 0, 0.5, 0, 0.5) +
+                    dim * test::rectangle_form_factor(px, py, h, 0.5, 2.5, 0, 0.5)) / 16;
         }
   double mean_ratio[2] = {0.0, 0.0};
   for (bool weighted : {false, true})
