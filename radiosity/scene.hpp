@@ -29,6 +29,7 @@ struct SceneSolverSettings {
   std::optional<int> split_levels;
   std::optional<double> min_element_m;   // m
   std::optional<int> max_elements;
+  std::optional<bool> area_weighted_links;  // SolverOptions::area_weighted_links
 };
 
 /// Every surface and light at rest in the scene frame. Lengths in m.

@@ -540,6 +540,7 @@ SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettin
   take("split_levels", scene.split_levels, options.split_levels);
   take("min_element_m", scene.min_element_m, options.min_element_m);
   take("max_elements", scene.max_elements, options.max_elements);
+  take("area_weighted_links", scene.area_weighted_links, options.area_weighted_links);
   return options;
 }
 

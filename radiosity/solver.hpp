@@ -166,7 +166,7 @@ inline constexpr SettingRange max_elements_range{1, 10000000};
 /// options with the scene file's accuracy settings in place of the fields that are not
 /// overridden (given on the command line, say): overridden(name) tells, for the names
 /// "link_threshold", "emitter_link_threshold", "refine_rounds", "refine_jump", "split_levels",
-/// "min_element_m", "max_elements".
+/// "min_element_m", "max_elements", "area_weighted_links".
 SolverOptions with_scene_settings(SolverOptions options, const SceneSolverSettings& scene,
                                   const std::function<bool(const char*)>& overridden);
 

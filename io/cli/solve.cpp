@@ -220,6 +220,12 @@ CommandAction add_solve_command(CLI::App& app) {
                  "No subdivision round that would make more elements than this")
       ->check(CLI::Range(max_elements_range.min, max_elements_range.max))
       ->capture_default_str();
+  given["area_weighted_links"] = app.add_option("--area-weighted-links",
+                 args->solver.area_weighted_links,
+                 "true: a receiver smaller than the meshing's mean patch takes links by "
+                 "--link-threshold / sqrt(its area / the mean patch area), as its error weighs "
+                 "less in an area-weighted error (a scene of many small parts)")
+      ->capture_default_str();
   app.add_flag("-q,--quiet", args->quiet, "No progress bar and no report");
   app.add_flag("--record-run", args->record_run,
                "Also store threads, timings and peak memory in the file (it is then no longer "

@@ -161,7 +161,8 @@ SceneSolverSettings SceneReader::read_solver(const JsonNode& root) {
   const auto node = m_checker.member(root, "solver", false);
   if (!node || !m_checker.expect_object(*node)) return settings;
   m_checker.check_keys(*node, {"link_threshold", "emitter_link_threshold", "refine_rounds",
-                               "refine_jump", "split_levels", "min_element_m", "max_elements"});
+                               "refine_jump", "split_levels", "min_element_m", "max_elements",
+                               "area_weighted_links"});
   auto range = [](SettingRange r) { return between(r.min, r.max); };
   settings.link_threshold = m_checker.number(*node, "link_threshold", false, range(link_threshold_range));
   settings.emitter_link_threshold =
@@ -171,6 +172,7 @@ SceneSolverSettings SceneReader::read_solver(const JsonNode& root) {
   settings.split_levels = m_checker.integer(*node, "split_levels", false, range(split_levels_range));
   settings.min_element_m = m_checker.number(*node, "min_element_m", false, range(min_element_range_m));
   settings.max_elements = m_checker.integer(*node, "max_elements", false, range(max_elements_range));
+  settings.area_weighted_links = m_checker.boolean(*node, "area_weighted_links", false);
   return settings;
 }
 

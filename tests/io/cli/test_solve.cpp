@@ -119,6 +119,28 @@ TEST(SolveCli, EmitterLinkThresholdFromTheSceneOrTheCommandLine) {
   fs::remove_all(dir);
 }
 
+// Area-weighted links from the scene file or the command line: after a subdivision round most
+// elements are below the meshing's mean patch area, so their links are coarser (fewer links);
+// the option overrides the file's value both ways, and the same value gives the same links.
+TEST(SolveCli, AreaWeightedLinksFromTheSceneOrTheCommandLine) {
+  const fs::path dir = folder("area_links");
+  const std::string rounds = R"("solver": {"refine_rounds": 1, "split_levels": 2, )";
+  std::string scene = box_scene, plain_scene = box_scene;
+  scene.replace(scene.find(R"("meshing")"), 0, rounds + R"("area_weighted_links": true}, )");
+  plain_scene.replace(plain_scene.find(R"("meshing")"), 0, rounds + R"("link_threshold": 0.005}, )");
+  write_bytes(dir / "box.json", scene);
+  write_bytes(dir / "plain.json", plain_scene);
+  auto links = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
+    return solve_in(dir, scene_name, out, extra).report.links;
+  };
+  const long long plain = links("plain.json", "plain.vtp", "");
+  const long long from_scene = links("box.json", "scene.vtp", "");
+  EXPECT_LT(from_scene, plain);
+  EXPECT_EQ(links("plain.json", "option.vtp", " --area-weighted-links true"), from_scene);
+  EXPECT_EQ(links("box.json", "overridden.vtp", " --area-weighted-links false"), plain);
+  fs::remove_all(dir);
+}
+
 TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
   // The cap counts the process's resident baseline (~150-165 MB of libraries and the scene):
   // 200 MB leaves 35-50 MB. 400 patches fit (links about 4 MB), and so does the first round
