@@ -565,7 +565,12 @@ def write_json(sc, groups, path, polygons):
     L.append('  "description": "Classroom 9 x 7 x 3 m: 30 desks and chairs, 9 luminaires (4000 K), '
              '4 windows (6500 K sky)",')
     L.append('  "wavelengths": {"max_beta": 0.5, "bins": 32},')
-    L.append('  "meshing": {"patch_count": 20000},')
+    L.append('  "meshing": {"patch_count": 40000},')
+    L.append("  // The accuracy of the README's classroom table (0.045 against the path-traced reference")
+    L.append("  // in about 30 s on 2 cores): one subdivision round of up to three splits, the light")
+    L.append("  // sources' links finer than the interreflections', small receivers' links coarser.")
+    L.append('  "solver": {"link_threshold": 0.03, "emitter_link_threshold": 0.009, "refine_rounds": 1,')
+    L.append('             "refine_jump": 0.2, "split_levels": 3, "area_weighted_links": true},')
     L.append('  "spectra": {')
     L.append("    // Luminaire panels: a 4000 K blackbody at 3500 cd/m^2 (1.2 m x 0.3 m each, about")
     L.append("    // 4000 lm). Windows: overcast sky, a 6500 K blackbody at 3000 cd/m^2. Both are")

@@ -122,22 +122,28 @@ int main(int argc, char** argv) {
     print_solve(what, elements, bins, links, relrad::expected_links(patches, eps), baseline, r.peak_mb);
     if (patches == 1000 && bins == 64) solution = out;
   }
-  // The room: the classroom example (patch_count 20000, 32 bins) at two link thresholds, and
-  // with a subdivision round of up to three splits (the guard checks it with the elements it
-  // makes; "up front" is then the meshing's patches only), also with the emitters' links at
-  // their own threshold (which the up-front estimate does not know of).
+  // The room: the classroom example (its patch_count 40000, 32 bins) at two link thresholds,
+  // and with a subdivision round of up to three splits (the guard checks it with the elements
+  // it makes; "up front" is then the meshing's patches only); the last row is the example's own
+  // settings, with the emitters' links at their own threshold (which the up-front estimate
+  // does not know of) and area-weighted links. Every row gives every accuracy option, so that
+  // none comes from the scene's "solver" section.
   const std::string room = std::string(RELRAD_SOURCE_DIR) + "/examples/classroom/classroom.json";
+  const int room_patches = 40000;  // classroom.json's meshing.patch_count
   struct RoomRow {
     double threshold, emitter_threshold;
-    bool round;
+    bool round, area_links;
   };
-  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false}, {0.02, 0.0, false},
-                                                 {0.02, 0.0, true}, {0.03, 0.009, true}}) {
+  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false, false},
+                                                 {0.02, 0.0, false, false},
+                                                 {0.02, 0.0, true, false},
+                                                 {0.03, 0.009, true, true}}) {
     std::string arguments = "solve " + room;
     arguments += " --link-threshold " + std::to_string(row.threshold);
-    if (row.emitter_threshold > 0.0)
-      arguments += " --emitter-link-threshold " + std::to_string(row.emitter_threshold);
-    if (row.round) arguments += " --refine-rounds 1 --refine-jump 0.2 --split-levels 3";
+    arguments += " --emitter-link-threshold " + std::to_string(row.emitter_threshold);
+    arguments += row.round ? " --refine-rounds 1 --refine-jump 0.2 --split-levels 3"
+                           : " --refine-rounds 0";
+    arguments += row.area_links ? " --area-weighted-links true" : " --area-weighted-links false";
     arguments += " -o " + (dir / "room.vtp").string();
     const Run r = run(relrad, arguments, dir / "log");
     const double elements = number_after(r.output, "solved ");
@@ -146,10 +152,10 @@ int main(int argc, char** argv) {
     if (row.emitter_threshold > 0.0)
       std::snprintf(emitters, sizeof emitters, ", emitters %g", row.emitter_threshold);
     char what[128];
-    std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s%s (%.0f links/el.)",
+    std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s%s%s (%.0f links/el.)",
                   row.threshold, emitters, row.round ? ", 1 round of 3 splits" : "",
-                  links / elements);
-    print_solve(what, elements, 32, links, relrad::expected_links(20000, row.threshold),
+                  row.area_links ? ", area-weighted" : "", links / elements);
+    print_solve(what, elements, 32, links, relrad::expected_links(room_patches, row.threshold),
                 baseline, r.peak_mb, row.round);
   }
   std::string wavelengths = "400";
