@@ -214,6 +214,35 @@ TEST(AccuracySetting, KeysSetMeshingAndSolverFields) {
   EXPECT_FALSE(parse_setting("shadow_rays=2").meshing.has_value());
 }
 
+// scene_solver=1 measures what relrad solve runs: the scene file's "solver" section, under the
+// setting's own keys (by either of their names); without it the file's section is ignored.
+TEST(AccuracySetting, SceneSolverTakesTheFilesSettingsUnderTheGivenKeys) {
+  SceneSolverSettings file;
+  file.link_threshold = 0.03;
+  file.emitter_link_threshold = 0.009;
+  file.refine_rounds = 1;
+  file.refine_jump = 0.2;
+  file.area_weighted_links = true;
+  const SolverOptions plain = parse_setting("threads=2").solver_for(file);
+  EXPECT_DOUBLE_EQ(plain.refine_epsilon, SolverOptions{}.refine_epsilon);
+  EXPECT_EQ(plain.refine_rounds, SolverOptions{}.refine_rounds);
+  const SolverOptions scene = parse_setting("scene_solver=1,threads=2").solver_for(file);
+  EXPECT_DOUBLE_EQ(scene.refine_epsilon, 0.03);
+  EXPECT_DOUBLE_EQ(scene.emitter_epsilon, 0.009);
+  EXPECT_EQ(scene.refine_rounds, 1);
+  EXPECT_DOUBLE_EQ(scene.element_epsilon, 0.2);
+  EXPECT_TRUE(scene.area_weighted_links);
+  EXPECT_EQ(scene.threads, 2);
+  const SolverOptions over =
+      parse_setting("scene_solver=1,refine_epsilon=0.01,element_epsilon=0.5,area_links=0")
+          .solver_for(file);
+  EXPECT_DOUBLE_EQ(over.refine_epsilon, 0.01);
+  EXPECT_DOUBLE_EQ(over.element_epsilon, 0.5);
+  EXPECT_FALSE(over.area_weighted_links);
+  EXPECT_DOUBLE_EQ(over.emitter_epsilon, 0.009) << "not given: the file's";
+  EXPECT_EQ(over.refine_rounds, 1);
+}
+
 TEST(AccuracySetting, BadSettingsAreRefusedNamingTheKey) {
   auto message = [](const std::string& text) -> std::string {
     try {

@@ -54,7 +54,8 @@ int run_one(const std::string& reference_path, const std::string& scene_path,
                                 : load_scene(scene_path, diagnostics);
   const double cpu1 = cpu_seconds();
   check_grid(reference, scene.grid);  // before the solve, not after it
-  const Solution solution = solve_radiosity(std::move(scene), setting.solver);
+  const SolverOptions options = setting.solver_for(scene.solver);
+  const Solution solution = solve_radiosity(std::move(scene), options);
   const double cpu2 = cpu_seconds(), wall2 = wall_seconds();
   const SceneView view(solution);
   const PointValues values = evaluate_at_points(view, reference);

@@ -73,6 +73,9 @@ Key meshing_key(const char* name, const char* help, T MeshingOptions::*field) {
 
 const std::vector<Key>& keys() {
   static const std::vector<Key> table = {
+      {"scene_solver", "0/1: start from the scene file's \"solver\" section, as relrad solve does",
+       [](AccuracySetting& s, const std::string& v) { s.scene_solver = parse_bool("scene_solver", v); },
+       [] { return std::string("0"); }},
       meshing_key("patch_count", "faces of the patch mesh (replaces the scene's meshing)",
                   &MeshingOptions::patch_count),
       meshing_key("sharp_angle_deg", "crease angle, degrees (replaces the scene's meshing)",
@@ -154,8 +157,29 @@ AccuracySetting parse_setting(const std::string& text) {
       throw std::invalid_argument("unknown setting \"" + key + "\"; known:\n" +
                                   setting_keys_help());
     it->apply(setting, value);
+    setting.given.insert(key);
   }
   return setting;
+}
+
+SolverOptions AccuracySetting::solver_for(const SceneSolverSettings& file) const {
+  if (!scene_solver) return solver;
+  // with_scene_settings' names against this benchmark's keys for the same fields.
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> names = {
+      {"link_threshold", {"epsilon", "refine_epsilon"}},
+      {"emitter_link_threshold", {"emitter_epsilon"}},
+      {"refine_rounds", {"refine_rounds"}},
+      {"refine_jump", {"element_epsilon"}},
+      {"split_levels", {"split_levels"}},
+      {"min_element_m", {"min_element_m"}},
+      {"max_elements", {}},
+      {"area_weighted_links", {"area_links"}}};
+  return with_scene_settings(solver, file, [this](const char* name) {
+    for (const auto& [scene_name, keys] : names)
+      if (scene_name == name)
+        return std::any_of(keys.begin(), keys.end(), [this](const std::string& k) { return given.count(k) > 0; });
+    throw std::logic_error(std::string("bench_accuracy: no key for the scene's \"") + name + "\"");
+  });
 }
 
 std::string setting_keys_help() {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +17,16 @@ struct AccuracySetting {
   /// Replaces the scene file's meshing when set (io: load_scene with MeshingOptions).
   std::optional<MeshingOptions> meshing;
   SolverOptions solver;
+  /// Start from the scene file's "solver" section (key scene_solver=1), as relrad solve
+  /// does: the setting's own keys override it.
+  bool scene_solver = false;
+  /// The keys the setting gives, as written.
+  std::set<std::string> given;
+
+  /// The solver options for a scene whose file asks for `file` (with_scene_settings): the
+  /// setting's options, with the file's values where scene_solver is set and the setting does
+  /// not give the same option.
+  SolverOptions solver_for(const SceneSolverSettings& file) const;
 };
 
 /// Parse "key=value,key=value,..." (an empty string: the scene's meshing, default solver).
