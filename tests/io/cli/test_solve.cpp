@@ -92,53 +92,59 @@ TEST(SolveCli, SceneSolverSettingsApplyUnlessTheCommandLineOverrides) {
   fs::remove_all(dir);
 }
 
+// The links of one scene file solved with its "solver" section `with` (which holds the setting
+// under test) and with `without` (the same section without it), and of each with a command-line
+// option: `same` given to the plain file, `off` given to the file with the setting.
+struct SettingLinks {
+  long long plain, from_scene, from_option, overridden;
+};
+SettingLinks links_with_setting(const char* name, const std::string& base, const std::string& with,
+                                const std::string& without, const std::string& same,
+                                const std::string& off) {
+  const fs::path dir = folder(name);
+  std::string scene = base, plain_scene = base;
+  scene.replace(scene.find(R"("meshing")"), 0, R"("solver": {)" + with + "}, ");
+  plain_scene.replace(plain_scene.find(R"("meshing")"), 0, R"("solver": {)" + without + "}, ");
+  write_bytes(dir / "box.json", scene);
+  write_bytes(dir / "plain.json", plain_scene);
+  auto links = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
+    return solve_in(dir, scene_name, out, extra).report.links;
+  };
+  const SettingLinks result{links("plain.json", "plain.vtp", ""), links("box.json", "scene.vtp", ""),
+                            links("plain.json", "option.vtp", " " + same),
+                            links("box.json", "overridden.vtp", " " + off)};
+  fs::remove_all(dir);
+  return result;
+}
+
 // The emitter threshold from the scene file or the command line: the lamp's links get finer
 // (more links), the option overrides the file's value, and the same value gives the same links.
 TEST(SolveCli, EmitterLinkThresholdFromTheSceneOrTheCommandLine) {
-  const fs::path dir = folder("emitter_threshold");
   // A lamp panel of 0.8 m x 0.8 m: dim enough per m^2 that the threshold 0.1 links it to
   // clusters (the small lamp's links are between elements at any threshold).
   std::string panel = box_scene;
   panel.replace(panel.find("[0.4, 0.99, 0.4]"), 16, "[0.1, 0.99, 0.1]");
   panel.replace(panel.find("[0, 0, 0.2]"), 11, "[0, 0, 0.8]");
   panel.replace(panel.find("[0.2, 0, 0]"), 11, "[0.8, 0, 0]");
-  std::string scene = panel, plain_scene = panel;
-  scene.replace(scene.find(R"("meshing")"), 0,
-                R"("solver": {"link_threshold": 0.1, "emitter_link_threshold": 0.005}, )");
-  plain_scene.replace(plain_scene.find(R"("meshing")"), 0, R"("solver": {"link_threshold": 0.1}, )");
-  write_bytes(dir / "box.json", scene);
-  write_bytes(dir / "plain.json", plain_scene);
-  auto links = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
-    return solve_in(dir, scene_name, out, extra).report.links;
-  };
-  const long long plain = links("plain.json", "plain.vtp", "");
-  const long long from_scene = links("box.json", "scene.vtp", "");
-  EXPECT_GT(from_scene, plain);
-  EXPECT_EQ(links("plain.json", "option.vtp", " --emitter-link-threshold 0.005"), from_scene);
-  EXPECT_EQ(links("box.json", "overridden.vtp", " --emitter-link-threshold 0"), plain);
-  fs::remove_all(dir);
+  const SettingLinks l = links_with_setting(
+      "emitter_threshold", panel, R"("link_threshold": 0.1, "emitter_link_threshold": 0.005)",
+      R"("link_threshold": 0.1)", "--emitter-link-threshold 0.005", "--emitter-link-threshold 0");
+  EXPECT_GT(l.from_scene, l.plain);
+  EXPECT_EQ(l.from_option, l.from_scene);
+  EXPECT_EQ(l.overridden, l.plain);
 }
 
 // Area-weighted links from the scene file or the command line: after a subdivision round most
 // elements are below the meshing's mean patch area, so their links are coarser (fewer links);
 // the option overrides the file's value both ways, and the same value gives the same links.
 TEST(SolveCli, AreaWeightedLinksFromTheSceneOrTheCommandLine) {
-  const fs::path dir = folder("area_links");
-  const std::string rounds = R"("solver": {"refine_rounds": 1, "split_levels": 2, )";
-  std::string scene = box_scene, plain_scene = box_scene;
-  scene.replace(scene.find(R"("meshing")"), 0, rounds + R"("area_weighted_links": true}, )");
-  plain_scene.replace(plain_scene.find(R"("meshing")"), 0, rounds + R"("link_threshold": 0.005}, )");
-  write_bytes(dir / "box.json", scene);
-  write_bytes(dir / "plain.json", plain_scene);
-  auto links = [&](const std::string& scene_name, const std::string& out, const std::string& extra) {
-    return solve_in(dir, scene_name, out, extra).report.links;
-  };
-  const long long plain = links("plain.json", "plain.vtp", "");
-  const long long from_scene = links("box.json", "scene.vtp", "");
-  EXPECT_LT(from_scene, plain);
-  EXPECT_EQ(links("plain.json", "option.vtp", " --area-weighted-links true"), from_scene);
-  EXPECT_EQ(links("box.json", "overridden.vtp", " --area-weighted-links false"), plain);
-  fs::remove_all(dir);
+  const std::string rounds = R"("refine_rounds": 1, "split_levels": 2)";
+  const SettingLinks l = links_with_setting(
+      "area_links", box_scene, rounds + R"(, "area_weighted_links": true)", rounds,
+      "--area-weighted-links true", "--area-weighted-links false");
+  EXPECT_LT(l.from_scene, l.plain);
+  EXPECT_EQ(l.from_option, l.from_scene);
+  EXPECT_EQ(l.overridden, l.plain);
 }
 
 TEST(SolveCli, SubdivisionRoundsAreCheckedAgainstTheMemoryLimit) {
