@@ -73,6 +73,7 @@ struct Scratch {
   std::vector<unsigned char> pair_visible;  // per linked pair: its links' LinkSet::visible
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
+  std::vector<unsigned char> redraw;  // per candidate: kept by the visibility test, cast again
   std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
   std::vector<std::size_t> partial;  // their index in the block
   std::vector<Weights> extra_t;
@@ -192,6 +193,40 @@ void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
   }
 }
 
+/// The candidates that the visibility test could have split but kept (their first rays all
+/// blocked or all unblocked) take fresh rays from another stream for every estimate (t,
+/// blocked, class shares, seen radiosity). Keeping the test's own rays would bias the kept
+/// links: a link whose true visibility is 0.8 is kept at 1 whenever its 4 rays all pass
+/// (probability about 0.4), and split otherwise, so that its expected estimate exceeds 0.8;
+/// a closed box gained 0.4-0.8% of its power at visibility_epsilon 0.01.
+void redraw_kept(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
+                 std::vector<Candidate>& block, int k_total, LinkSet& links, Scratch& scratch,
+                 const ClassShareSource& classes, std::span<const double> patch_b) {
+  scratch.partial.clear();
+  scratch.extra.clear();
+  for (std::size_t c = 0; c < block.size(); ++c)
+    if (scratch.redraw[c]) {
+      scratch.partial.push_back(c);
+      scratch.extra.push_back(block[c]);
+    }
+  if (scratch.extra.empty()) return;
+  const std::size_t m = scratch.extra.size();
+  std::vector<float> shares(m * kShareSlots);
+  std::vector<Weights> seen;
+  cast_candidates(sampler, engine, scratch.extra, k_total, 2, scratch.penumbra_batch,
+                  scratch.extra_t, scratch.extra_blocked, links, &classes, &shares, patch_b,
+                  &seen);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::size_t c = scratch.partial[i];
+    scratch.t[c] = scratch.extra_t[i];
+    scratch.blocked[c] = scratch.extra_blocked[i];
+    block[c].count = scratch.extra[i].count;
+    const int floats = class_share_count(tree, block[c].a, block[c].b);
+    std::copy_n(&shares[i * kShareSlots], floats, &scratch.shares[c * kShareSlots]);
+    if (!seen.empty()) scratch.seen[c] = seen[i];
+  }
+}
+
 /// Rays for a block of candidates, cast in one parallel batch; appends the two directed links
 /// of every pair with a nonzero form factor. Every parallel step writes fixed positions.
 void finish_block(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
@@ -206,10 +241,12 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
   cast_candidates(sampler, engine, block, k_total, 0, scratch.first, scratch.t, scratch.blocked,
                   links, &classes, &scratch.shares, patch_b, &scratch.seen);
   if (scratch.resplit.size() < n) scratch.resplit.resize(n);
+  if (scratch.redraw.size() < n) scratch.redraw.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c) {
                         scratch.resplit[c] = 0;
+                        scratch.redraw[c] = 0;
                         if (block[c].cached >= 0.0) {
                           scratch.t[c] = {block[c].cached, block[c].cached};
                           continue;
@@ -217,12 +254,15 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                         const int blocked = scratch.blocked[c];
                         const bool cluster = !(tree.node(block[c].a).leaf() &&
                                                tree.node(block[c].b).leaf());
-                        scratch.resplit[c] =
-                            visibility_limit > 0.0 && cluster && blocked > 0 &&
-                            blocked < block[c].count &&
+                        const bool tested =
+                            visibility_limit > 0.0 && cluster && block[c].count > 0 &&
                             oracle.pair_error(block[c].a, block[c].b) > visibility_limit;
+                        const bool partial = blocked > 0 && blocked < block[c].count;
+                        scratch.resplit[c] = tested && partial;
+                        scratch.redraw[c] = tested && !partial;
                       }
                     });
+  redraw_kept(sampler, engine, tree, block, k_total, links, scratch, classes, patch_b);
   add_penumbra_rays(sampler, engine, block, k_total, penumbra_rays, links, scratch);
   // Output slots: two half-links per pair with a nonzero form factor, in candidate order.
   const std::size_t base = out.size(), cache_base = cache.size();

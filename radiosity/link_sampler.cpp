@@ -23,7 +23,8 @@ void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass)
   k_total = std::max(1, k_total);
   // One mix per number from a per-pair stream key: a pure function of (seed, a, b, k, d).
   std::uint64_t stream = mix64(mix64(mix64(m_opt.seed) ^ c.a) ^ c.b);
-  if (pass > 0) stream = mix64(stream ^ 0x70656e756d627261ull);  // "penumbra"
+  if (pass == 1) stream = mix64(stream ^ 0x70656e756d627261ull);  // "penumbra"
+  if (pass == 2) stream = mix64(stream ^ 0x7265647261776e21ull);  // "redrawn!"
   const auto u = [&](int k, int d) {
     return static_cast<double>(mix64(stream ^ (8 * k + d)) >> 11) * 0x1.0p-53;
   };

@@ -65,7 +65,8 @@ class Sampler {
 
   /// k_total rays of pair c into rays[0, k_total) with weights g (m^-2 per ray, see
   /// Candidate, each 1 / k_total of the pair's estimate); c.count = rays written. pass 0 is the
-  /// link's first sampling; pass 1 its penumbra rays, from another stream, reusing
+  /// link's first sampling; pass 2 its fresh rays after the visibility test kept it
+  /// (redraw_kept); pass 1 its penumbra rays, from another stream, reusing
   /// c.unoccluded.
   void sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass = 0) const;
 

@@ -90,5 +90,42 @@ TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
   }
 }
 
+// Visibility splits (SolverOptions::visibility_epsilon): a cluster link whose shadow rays are
+// partly blocked is split, and one the test kept takes fresh rays. Kept with its test's own
+// rays it was biased (kept at full visibility whenever its 4 rays passed): this box gained
+// 0.83% of its power over four seeds at visibility_epsilon 0.01 (the plain solve loses 0.28%);
+// with fresh rays it loses 0.15%. Without class links: with them the splits of per-class ends
+// lose 0.9% (README, Known limitations), which is why visibility splits stay off.
+TEST(Energy, VisibilitySplitsKeepTheBalance) {
+  using V = Eigen::Vector3d;
+  std::vector<Surface> s;
+  s.push_back(test::surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, 0.1, "room"));
+  s.push_back(test::surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1,
+                            0.05, "lamp"));
+  s.push_back(test::surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, 0.1,
+                            "block"));
+  s.push_back(test::surface(make_box(V(0.1, 0.0, 0.6), V(0.3, 0.3, 0.8), false), 0, 0.05,
+                            "block2"));
+  const Scene scene =
+      test::make_scene(std::move(s), {test::material(0.7), test::material(0.0, 20.0)}, 4);
+  double mean_loss = 0.0;
+  long long links = 0, plain_links = 0;
+  for (unsigned long long seed = 1; seed <= 4; ++seed) {
+    SolverOptions opt;
+    opt.refine_epsilon = 0.05;
+    opt.class_links = false;
+    opt.escape_rays = 64;
+    opt.seed = seed;
+    plain_links += solve_radiosity(scene, opt).report.links;
+    opt.visibility_epsilon = 0.01;
+    const SolverReport r = solve_radiosity(scene, opt).report;
+    EXPECT_EQ(r.stop_reason, "converged");
+    mean_loss += (1.0 - r.absorbed_w / r.emitted_w) / 4;
+    links += r.links;
+  }
+  EXPECT_GT(links, plain_links) << "the splits made more links";
+  EXPECT_NEAR(mean_loss, 0.0, kTolerance);
+}
+
 }  // namespace
 }  // namespace relrad
