@@ -69,6 +69,21 @@ inline double surface_mean_radiosity(const Solution& s, int surface_index) {
   return num / den;
 }
 
+/// A closed unit room (reflectance 0.7, edge room_m) with a lamp (exitance 20, under the
+/// ceiling, edge lamp_m), an occluding block (edge block_m) and, with second_block, a lower
+/// block (edge lamp_m). Lengths in m; bins 4.
+inline Scene closed_lamp_box(double room_m, double lamp_m, double block_m, bool second_block = false) {
+  using V = Eigen::Vector3d;
+  std::vector<Surface> s;
+  s.push_back(surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, room_m, "room"));
+  s.push_back(surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1, lamp_m,
+                      "lamp"));
+  s.push_back(surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, block_m, "block"));
+  if (second_block)
+    s.push_back(surface(make_box(V(0.1, 0.0, 0.6), V(0.3, 0.3, 0.8), false), 0, lamp_m, "block2"));
+  return make_scene(std::move(s), {material(0.7), material(0.0, 20.0)}, 4);
+}
+
 /// A Cornell-like box of unit size, open at z = 0, with a ceiling light and one block.
 /// Surfaces: 0 floor, 1 ceiling, 2 back, 3 left (red), 4 right (green), 5 light, 6 block.
 inline Scene cornell_scene(double edge_m, int bins = 8) {

@@ -60,15 +60,7 @@ TEST(Energy, CornellBoxOpenFront) {
 // radiosity_weighted) the means are 0.20 % and 0.30 % (single seeds -0.6 to +1.1 %), so the
 // four seeds' mean must keep 0.5 % there too.
 TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
-  using V = Eigen::Vector3d;
-  std::vector<Surface> s;
-  s.push_back(test::surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, 0.1, "room"));
-  s.push_back(test::surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1,
-                            0.05, "lamp"));
-  s.push_back(test::surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, 0.1,
-                            "block"));
-  const Scene scene =
-      test::make_scene(std::move(s), {test::material(0.7), test::material(0.0, 20.0)}, 4);
+  const Scene scene = test::closed_lamp_box(0.1, 0.05, 0.1);
   for (double epsilon : {0.005, 0.05, 0.2}) {
     double mean_loss = 0.0;
     for (unsigned long long seed = 1; seed <= 4; ++seed) {
@@ -97,17 +89,7 @@ TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
 // with fresh rays it loses 0.15%. Without class links: with them the splits of per-class ends
 // lose 0.9% (README, Known limitations), which is why visibility splits stay off.
 TEST(Energy, VisibilitySplitsKeepTheBalance) {
-  using V = Eigen::Vector3d;
-  std::vector<Surface> s;
-  s.push_back(test::surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, 0.1, "room"));
-  s.push_back(test::surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1,
-                            0.05, "lamp"));
-  s.push_back(test::surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, 0.1,
-                            "block"));
-  s.push_back(test::surface(make_box(V(0.1, 0.0, 0.6), V(0.3, 0.3, 0.8), false), 0, 0.05,
-                            "block2"));
-  const Scene scene =
-      test::make_scene(std::move(s), {test::material(0.7), test::material(0.0, 20.0)}, 4);
+  const Scene scene = test::closed_lamp_box(0.1, 0.05, 0.1, true);
   double mean_loss = 0.0;
   long long links = 0, plain_links = 0;
   for (unsigned long long seed = 1; seed <= 4; ++seed) {

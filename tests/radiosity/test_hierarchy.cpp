@@ -18,16 +18,7 @@ namespace {
 
 // A closed room with an occluding block and a lamp: flat and non-flat clusters, facing, back
 // and mixed pairs, and shadows.
-Scene room() {
-  using V = Eigen::Vector3d;
-  std::vector<Surface> s;
-  s.push_back(test::surface(make_box(V(0, 0, 0), V(1, 1, 1), true), 0, 0.2, "room"));
-  s.push_back(test::surface(make_rectangle(V(0.4, 0.99, 0.4), V(0.2, 0, 0), V(0, 0, 0.2)), 1,
-                            0.1, "lamp"));
-  s.push_back(test::surface(make_box(V(0.55, 0.0, 0.3), V(0.8, 0.5, 0.55), false), 0, 0.15,
-                            "block"));
-  return test::make_scene(std::move(s), {test::material(0.7), test::material(0.0, 20.0)}, 4);
-}
+Scene room() { return test::closed_lamp_box(0.2, 0.1, 0.15); }
 
 struct Tree {
   explicit Tree(const PatchMesh& mesh)
