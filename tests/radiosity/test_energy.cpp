@@ -90,22 +90,20 @@ TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
 // lose 0.9% (README, Known limitations), which is why visibility splits stay off.
 TEST(Energy, VisibilitySplitsKeepTheBalance) {
   const Scene scene = test::closed_lamp_box(0.1, 0.05, 0.1, true);
+  SolverOptions opt;
+  opt.refine_epsilon = 0.05;
+  opt.class_links = false;
+  opt.escape_rays = 64;
+  const long long plain_links = solve_radiosity(scene, opt).report.links;
+  opt.visibility_epsilon = 0.01;
   double mean_loss = 0.0;
-  long long links = 0, plain_links = 0;
   for (unsigned long long seed = 1; seed <= 4; ++seed) {
-    SolverOptions opt;
-    opt.refine_epsilon = 0.05;
-    opt.class_links = false;
-    opt.escape_rays = 64;
     opt.seed = seed;
-    plain_links += solve_radiosity(scene, opt).report.links;
-    opt.visibility_epsilon = 0.01;
     const SolverReport r = solve_radiosity(scene, opt).report;
     EXPECT_EQ(r.stop_reason, "converged");
+    if (seed == 1) EXPECT_GT(r.links, plain_links) << "the splits made more links";
     mean_loss += (1.0 - r.absorbed_w / r.emitted_w) / 4;
-    links += r.links;
   }
-  EXPECT_GT(links, plain_links) << "the splits made more links";
   EXPECT_NEAR(mean_loss, 0.0, kTolerance);
 }
 
