@@ -74,10 +74,13 @@ struct Scratch {
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
   std::vector<unsigned char> redraw;  // per candidate: kept by the visibility test, cast again
-  std::vector<Candidate> extra;  // the penumbra's candidates (copies), in candidate order
-  std::vector<std::size_t> partial;  // their index in the block
-  std::vector<Weights> extra_t;
+  // The candidates cast again (penumbra or redrawn; copies, in candidate order), their index in
+  // the block, and what their second rays gave.
+  std::vector<Candidate> extra;
+  std::vector<std::size_t> partial;
+  std::vector<Weights> extra_t, extra_seen;
   std::vector<int> extra_blocked;
+  std::vector<float> extra_shares;
   std::vector<std::size_t> at;
   std::vector<long long> pool_at;  // per candidate: its shares' place in pool, or -1
 };
@@ -168,6 +171,20 @@ void cast_candidates(const Sampler& sampler, const RayEngine& engine, std::vecto
   });
 }
 
+/// Copies the block's candidates for which take(c) holds into scratch.extra, their indices into
+/// scratch.partial; false when there are none.
+template <typename Take>
+bool gather_again(const std::vector<Candidate>& block, Scratch& scratch, Take take) {
+  scratch.partial.clear();
+  scratch.extra.clear();
+  for (std::size_t c = 0; c < block.size(); ++c)
+    if (take(c)) {
+      scratch.partial.push_back(c);
+      scratch.extra.push_back(block[c]);
+    }
+  return !scratch.extra.empty();
+}
+
 /// Penumbra rays: every candidate whose first rays were partly blocked and that is not split
 /// for its visibility gets `extra` more rays from another stream; its t becomes the mean over
 /// all k_total + extra rays (each batch's weights are normalised to its own count).
@@ -175,15 +192,11 @@ void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
                        const std::vector<Candidate>& block, int k_total, int extra,
                        LinkSet& links, Scratch& scratch) {
   if (extra <= 0) return;
-  scratch.partial.clear();
-  scratch.extra.clear();
-  for (std::size_t c = 0; c < block.size(); ++c)
-    if (block[c].cached < 0.0 && !scratch.resplit[c] && scratch.blocked[c] > 0 &&
-        scratch.blocked[c] < block[c].count) {
-      scratch.partial.push_back(c);
-      scratch.extra.push_back(block[c]);
-    }
-  if (scratch.extra.empty()) return;
+  if (!gather_again(block, scratch, [&](std::size_t c) {
+        return block[c].cached < 0.0 && !scratch.resplit[c] && scratch.blocked[c] > 0 &&
+               scratch.blocked[c] < block[c].count;
+      }))
+    return;
   cast_candidates(sampler, engine, scratch.extra, extra, 1, scratch.penumbra_batch,
                   scratch.extra_t, scratch.extra_blocked, links);
   const double w1 = static_cast<double>(k_total) / (k_total + extra), w2 = 1.0 - w1;
@@ -202,17 +215,11 @@ void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
 void redraw_kept(const Sampler& sampler, const RayEngine& engine, const ClusterTree& tree,
                  std::vector<Candidate>& block, int k_total, LinkSet& links, Scratch& scratch,
                  const ClassShareSource& classes, std::span<const double> patch_b) {
-  scratch.partial.clear();
-  scratch.extra.clear();
-  for (std::size_t c = 0; c < block.size(); ++c)
-    if (scratch.redraw[c]) {
-      scratch.partial.push_back(c);
-      scratch.extra.push_back(block[c]);
-    }
-  if (scratch.extra.empty()) return;
+  if (!gather_again(block, scratch, [&](std::size_t c) { return scratch.redraw[c] != 0; })) return;
   const std::size_t m = scratch.extra.size();
-  std::vector<float> shares(m * kShareSlots);
-  std::vector<Weights> seen;
+  std::vector<float>& shares = scratch.extra_shares;
+  std::vector<Weights>& seen = scratch.extra_seen;
+  if (shares.size() < m * kShareSlots) shares.resize(m * kShareSlots);
   cast_candidates(sampler, engine, scratch.extra, k_total, 2, scratch.penumbra_batch,
                   scratch.extra_t, scratch.extra_blocked, links, &classes, &shares, patch_b,
                   &seen);
@@ -223,7 +230,7 @@ void redraw_kept(const Sampler& sampler, const RayEngine& engine, const ClusterT
     block[c].count = scratch.extra[i].count;
     const int floats = class_share_count(tree, block[c].a, block[c].b);
     std::copy_n(&shares[i * kShareSlots], floats, &scratch.shares[c * kShareSlots]);
-    if (!seen.empty()) scratch.seen[c] = seen[i];
+    if (!patch_b.empty()) scratch.seen[c] = seen[i];
   }
 }
 
