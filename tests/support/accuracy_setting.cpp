@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 namespace relrad {
@@ -17,6 +18,8 @@ struct Key {
   const char* help;
   std::function<void(AccuracySetting&, const std::string&)> apply;
   std::function<std::string()> default_text;
+  /// The scene file's "solver" name of the same option (with_scene_settings), or null.
+  const char* scene_name = nullptr;
 };
 
 template <typename T>
@@ -46,7 +49,8 @@ std::string to_text(T x) {
 
 // A row that sets one SolverOptions field.
 template <typename T>
-Key solver_key(const char* name, const char* help, T SolverOptions::*field) {
+Key solver_key(const char* name, const char* help, T SolverOptions::*field,
+               const char* scene_name = nullptr) {
   return {name, help,
           [name, field](AccuracySetting& s, const std::string& v) {
             if constexpr (std::is_same_v<T, bool>)
@@ -54,7 +58,7 @@ Key solver_key(const char* name, const char* help, T SolverOptions::*field) {
             else
               s.solver.*field = parse_value<T>(name, v);
           },
-          [field] { return to_text(SolverOptions{}.*field); }};
+          [field] { return to_text(SolverOptions{}.*field); }, scene_name};
 }
 
 // A row that sets one MeshingOptions field, replacing the scene's meshing.
@@ -85,10 +89,11 @@ const std::vector<Key>& keys() {
       meshing_key("contacts", "0/1: planar surfaces meshed along the lines where others stand on them",
                   &MeshingOptions::contacts),
       solver_key("epsilon", "link refinement threshold (SolverOptions::refine_epsilon)",
-                 &SolverOptions::refine_epsilon),
-      solver_key("refine_epsilon", "the same as epsilon", &SolverOptions::refine_epsilon),
+                 &SolverOptions::refine_epsilon, "link_threshold"),
+      solver_key("refine_epsilon", "the same as epsilon", &SolverOptions::refine_epsilon,
+                 "link_threshold"),
       solver_key("emitter_epsilon", "link threshold of links from emitters (0: epsilon)",
-                 &SolverOptions::emitter_epsilon),
+                 &SolverOptions::emitter_epsilon, "emitter_link_threshold"),
       solver_key("shadow_rays", "shadow rays per link", &SolverOptions::shadow_rays),
       solver_key("refine_passes", "link refinement passes", &SolverOptions::refine_passes),
       solver_key("first_pass_factor", "epsilon factor of the first pass",
@@ -102,11 +107,11 @@ const std::vector<Key>& keys() {
       solver_key("threads", "TBB threads, 0 = all cores", &SolverOptions::threads),
       solver_key("seed", "seed of the random streams", &SolverOptions::seed),
       solver_key("refine_rounds", "element subdivision rounds (0 = the meshing's patches)",
-                 &SolverOptions::refine_rounds),
+                 &SolverOptions::refine_rounds, "refine_rounds"),
       solver_key("element_epsilon", "threshold of the leaf-link variation estimate",
-                 &SolverOptions::element_epsilon),
+                 &SolverOptions::element_epsilon, "refine_jump"),
       solver_key("min_element_m", "no split below this bounding box diagonal, m",
-                 &SolverOptions::min_element_m),
+                 &SolverOptions::min_element_m, "min_element_m"),
       solver_key("radiosity_weighted", "0/1: radiosity-weighted cluster links",
                  &SolverOptions::radiosity_weighted),
       solver_key("gradient_push", "0/1: push cluster irradiance along its kernel gradient",
@@ -126,7 +131,7 @@ const std::vector<Key>& keys() {
       solver_key("gradient_marks", "0/1: also split elements by their links' irradiance gradient",
                  &SolverOptions::gradient_marks),
       solver_key("area_links", "0/1: small receivers take coarser links (error x sqrt(area / mean patch area))",
-                 &SolverOptions::area_weighted_links),
+                 &SolverOptions::area_weighted_links, "area_weighted_links"),
       solver_key("area_marks", "0/1: element jumps x sqrt(area / mean patch area)",
                  &SolverOptions::area_weighted_marks),
       solver_key("penumbra_marks", "0/1: also split elements with partly visible links of their own",
@@ -134,7 +139,7 @@ const std::vector<Key>& keys() {
       solver_key("round_epsilon_factor", "link threshold of the rounds before the last, x epsilon",
                  &SolverOptions::round_epsilon_factor),
       solver_key("split_levels", "most splits of one element per round (jump 4^(l-1) x the threshold: l)",
-                 &SolverOptions::split_levels),
+                 &SolverOptions::split_levels, "split_levels"),
   };
   return table;
 }
@@ -164,21 +169,11 @@ AccuracySetting parse_setting(const std::string& text) {
 
 SolverOptions AccuracySetting::solver_for(const SceneSolverSettings& file) const {
   if (!scene_solver) return solver;
-  // with_scene_settings' names against this benchmark's keys for the same fields.
-  static const std::vector<std::pair<std::string, std::vector<std::string>>> names = {
-      {"link_threshold", {"epsilon", "refine_epsilon"}},
-      {"emitter_link_threshold", {"emitter_epsilon"}},
-      {"refine_rounds", {"refine_rounds"}},
-      {"refine_jump", {"element_epsilon"}},
-      {"split_levels", {"split_levels"}},
-      {"min_element_m", {"min_element_m"}},
-      {"max_elements", {}},
-      {"area_weighted_links", {"area_links"}}};
+  // Overridden: a key of the setting sets the same option (max_elements has no key).
   return with_scene_settings(solver, file, [this](const char* name) {
-    for (const auto& [scene_name, keys] : names)
-      if (scene_name == name)
-        return std::any_of(keys.begin(), keys.end(), [this](const std::string& k) { return given.count(k) > 0; });
-    throw std::logic_error(std::string("bench_accuracy: no key for the scene's \"") + name + "\"");
+    return std::any_of(keys().begin(), keys().end(), [&](const Key& k) {
+      return k.scene_name && std::string_view(k.scene_name) == name && given.count(k.name) > 0;
+    });
   });
 }
 
