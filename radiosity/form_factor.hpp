@@ -52,9 +52,11 @@ double point_triangle_form_factor(const Eigen::Vector3d& p, const Eigen::Vector3
 int form_factor_quadrature_level(const PatchMesh& mesh, int i, int j);
 
 /// Unoccluded patch form factor F_ij = (1/A_i) int_{A_i} F_{dA -> j} dA: the contour formula at
-/// the 3 interior points (barycentrics 2/3, 1/6, 1/6) of each of 4^level sub-triangles of i
-/// (exact for quadratics; the integrand has at most a log singularity at a shared edge, which
-/// no quadrature point touches); level -1: the contour formula at i's centroid. Dimensionless.
+/// the 3 interior points (barycentrics 2/3, 1/6, 1/6, exact for quadratics) of sub-triangles of
+/// i, split at most `level` times where the source is near; levels 2 and 3 use Radon's 7 points
+/// (exact for quintics) with two fewer splits. The integrand has at most a log singularity at a
+/// shared edge, which no quadrature point touches. Level -1: the contour formula at i's
+/// centroid. Dimensionless.
 double patch_form_factor_unoccluded(const PatchMesh& mesh, int i, int j, int level);
 
 /// F_ij with visibility: the unoccluded value times the unoccluded fraction of `rays` segments
