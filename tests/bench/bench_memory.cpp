@@ -133,15 +133,17 @@ int main(int argc, char** argv) {
   struct RoomRow {
     double threshold, emitter_threshold;
     bool round, area_links;
+    double jump;  // the round's refine_jump
   };
-  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false, false},
-                                                 {0.02, 0.0, false, false},
-                                                 {0.02, 0.0, true, false},
-                                                 {0.03, 0.009, true, true}}) {
+  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false, false, 0.0},
+                                                 {0.02, 0.0, false, false, 0.0},
+                                                 {0.02, 0.0, true, false, 0.2},
+                                                 {0.03, 0.009, true, true, 0.15}}) {
     std::string arguments = "solve " + room;
     arguments += " --link-threshold " + std::to_string(row.threshold);
     arguments += " --emitter-link-threshold " + std::to_string(row.emitter_threshold);
-    arguments += row.round ? " --refine-rounds 1 --refine-jump 0.2 --split-levels 3"
+    arguments += row.round ? " --refine-rounds 1 --refine-jump " + std::to_string(row.jump) +
+                                 " --split-levels 3"
                            : " --refine-rounds 0";
     arguments += row.area_links ? " --area-weighted-links true" : " --area-weighted-links false";
     arguments += " -o " + (dir / "room.vtp").string();
@@ -152,9 +154,11 @@ int main(int argc, char** argv) {
     if (row.emitter_threshold > 0.0)
       std::snprintf(emitters, sizeof emitters, ", emitters %g", row.emitter_threshold);
     char what[128];
+    char round[48] = "";
+    if (row.round) std::snprintf(round, sizeof round, ", 1 round of 3 splits at jump %g", row.jump);
     std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s%s%s (%.0f links/el.)",
-                  row.threshold, emitters, row.round ? ", 1 round of 3 splits" : "",
-                  row.area_links ? ", area-weighted" : "", links / elements);
+                  row.threshold, emitters, round, row.area_links ? ", area-weighted" : "",
+                  links / elements);
     print_solve(what, elements, 32, links, relrad::expected_links(room_patches, row.threshold),
                 baseline, r.peak_mb, row.round);
   }

@@ -101,7 +101,9 @@ TEST(Energy, VisibilitySplitsKeepTheBalance) {
     opt.seed = seed;
     const SolverReport r = solve_radiosity(scene, opt).report;
     EXPECT_EQ(r.stop_reason, "converged");
-    if (seed == 1) EXPECT_GT(r.links, plain_links) << "the splits made more links";
+    if (seed == 1) {
+      EXPECT_GT(r.links, plain_links) << "the splits made more links";
+    }
     mean_loss += (1.0 - r.absorbed_w / r.emitted_w) / 4;
   }
   EXPECT_NEAR(mean_loss, 0.0, kTolerance);
