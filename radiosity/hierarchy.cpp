@@ -207,7 +207,7 @@ void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
 }
 
 /// The candidates that the visibility test could have split but kept (their first rays all
-/// blocked or all unblocked) take fresh rays from another stream for every estimate (t,
+/// blocked, all unblocked or none cast) take fresh rays from another stream for every estimate (t,
 /// blocked, class shares, seen radiosity). Keeping the test's own rays would bias the kept
 /// links: a link whose true visibility is 0.8 is kept at 1 whenever its 4 rays all pass
 /// (probability about 0.4), and split otherwise, so that its expected estimate exceeds 0.8;
@@ -261,8 +261,12 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                         const int blocked = scratch.blocked[c];
                         const bool cluster = !(tree.node(block[c].a).leaf() &&
                                                tree.node(block[c].b).leaf());
+                        // Whatever its first rays: a test that skipped pairs whose rays all
+                        // fell on back-facing patches (count 0, common at per-class ends)
+                        // kept them at 0 while the rest took fresh rays, which lost their
+                        // share of the light (0.4% of a furnace's irradiance).
                         const bool tested =
-                            visibility_limit > 0.0 && cluster && block[c].count > 0 &&
+                            visibility_limit > 0.0 && cluster &&
                             oracle.pair_error(block[c].a, block[c].b) > visibility_limit;
                         const bool partial = blocked > 0 && blocked < block[c].count;
                         scratch.resplit[c] = tested && partial;

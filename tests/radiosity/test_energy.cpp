@@ -84,29 +84,33 @@ TEST(Energy, ClosedBoxConservesAtEveryRefinementThreshold) {
 
 // Visibility splits (SolverOptions::visibility_epsilon): a cluster link whose shadow rays are
 // partly blocked is split, and one the test kept takes fresh rays. Kept with its test's own
-// rays it was biased (kept at full visibility whenever its 4 rays passed): this box gained
-// 0.83% of its power over four seeds at visibility_epsilon 0.01 (the plain solve loses 0.28%);
-// with fresh rays it loses 0.15%. Without class links: with them the splits of per-class ends
-// lose 0.9% (README, Known limitations), which is why visibility splits stay off.
+// rays it was biased (kept at full visibility whenever its 4 rays passed): without class links
+// this box gained 0.83% of its power over four seeds at visibility_epsilon 0.01 (the plain
+// solve loses 0.28%); with fresh rays it loses 0.14%. With class links the test skipped the
+// pairs whose first rays all fell on back-facing patches (common at per-class ends) while the
+// others took fresh rays: the box lost 0.88% (the plain solve 0.25%); testing every pair it
+// loses 0.31%.
 TEST(Energy, VisibilitySplitsKeepTheBalance) {
   const Scene scene = test::closed_lamp_box(0.1, 0.05, 0.1, true);
-  SolverOptions opt;
-  opt.refine_epsilon = 0.05;
-  opt.class_links = false;
-  opt.escape_rays = 64;
-  const long long plain_links = solve_radiosity(scene, opt).report.links;
-  opt.visibility_epsilon = 0.01;
-  double mean_loss = 0.0;
-  for (unsigned long long seed = 1; seed <= 4; ++seed) {
-    opt.seed = seed;
-    const SolverReport r = solve_radiosity(scene, opt).report;
-    EXPECT_EQ(r.stop_reason, "converged");
-    if (seed == 1) {
-      EXPECT_GT(r.links, plain_links) << "the splits made more links";
+  for (const bool class_links : {false, true}) {
+    SolverOptions opt;
+    opt.refine_epsilon = 0.05;
+    opt.class_links = class_links;
+    opt.escape_rays = 64;
+    const long long plain_links = solve_radiosity(scene, opt).report.links;
+    opt.visibility_epsilon = 0.01;
+    double mean_loss = 0.0;
+    for (unsigned long long seed = 1; seed <= 4; ++seed) {
+      opt.seed = seed;
+      const SolverReport r = solve_radiosity(scene, opt).report;
+      EXPECT_EQ(r.stop_reason, "converged");
+      if (seed == 1) {
+        EXPECT_GT(r.links, plain_links) << "the splits made more links, class links " << class_links;
+      }
+      mean_loss += (1.0 - r.absorbed_w / r.emitted_w) / 4;
     }
-    mean_loss += (1.0 - r.absorbed_w / r.emitted_w) / 4;
+    EXPECT_NEAR(mean_loss, 0.0, kTolerance) << "class links " << class_links;
   }
-  EXPECT_NEAR(mean_loss, 0.0, kTolerance);
 }
 
 }  // namespace
