@@ -56,7 +56,9 @@ std::vector<Pair> refine_pairs(const ClusterTree& tree, const LinkOracle& oracle
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t k = r.begin(); k != r.end(); ++k)
-                          children(tree, frontier[k], action[k], &next[at[k]]);
+                          // data() + offset, not &next[...]: a linked or dropped pair's
+                          // slot may be one past the end, or next empty (UBSan).
+                          children(tree, frontier[k], action[k], next.data() + at[k]);
                       });
     frontier.swap(next);
     if (check) check(static_cast<long long>(linked.size() + frontier.size()));
