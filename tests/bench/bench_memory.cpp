@@ -132,19 +132,20 @@ int main(int argc, char** argv) {
   const int room_patches = 40000;  // classroom.json's meshing.patch_count
   struct RoomRow {
     double threshold, emitter_threshold;
-    bool round, area_links;
-    double jump;  // the round's refine_jump
+    bool area_links;
+    double jump;  // the subdivision round's refine_jump; 0: no round
   };
-  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false, false, 0.0},
-                                                 {0.02, 0.0, false, false, 0.0},
-                                                 {0.02, 0.0, true, false, 0.2},
-                                                 {0.03, 0.009, true, true, 0.15}}) {
+  for (const RoomRow& row : std::vector<RoomRow>{{0.005, 0.0, false, 0.0},
+                                                 {0.02, 0.0, false, 0.0},
+                                                 {0.02, 0.0, false, 0.2},
+                                                 {0.03, 0.009, true, 0.15}}) {
+    const bool subdivided = row.jump > 0.0;
     std::string arguments = "solve " + room;
     arguments += " --link-threshold " + std::to_string(row.threshold);
     arguments += " --emitter-link-threshold " + std::to_string(row.emitter_threshold);
-    arguments += row.round ? " --refine-rounds 1 --refine-jump " + std::to_string(row.jump) +
-                                 " --split-levels 3"
-                           : " --refine-rounds 0";
+    arguments += subdivided ? " --refine-rounds 1 --refine-jump " + std::to_string(row.jump) +
+                                  " --split-levels 3"
+                            : " --refine-rounds 0";
     arguments += row.area_links ? " --area-weighted-links true" : " --area-weighted-links false";
     arguments += " -o " + (dir / "room.vtp").string();
     const Run r = run(relrad, arguments, dir / "log");
@@ -155,12 +156,12 @@ int main(int argc, char** argv) {
       std::snprintf(emitters, sizeof emitters, ", emitters %g", row.emitter_threshold);
     char what[128];
     char round[48] = "";
-    if (row.round) std::snprintf(round, sizeof round, ", 1 round of 3 splits at jump %g", row.jump);
+    if (subdivided) std::snprintf(round, sizeof round, ", 1 round of 3 splits at jump %g", row.jump);
     std::snprintf(what, sizeof what, "solve classroom, link threshold %g%s%s%s (%.0f links/el.)",
                   row.threshold, emitters, round, row.area_links ? ", area-weighted" : "",
                   links / elements);
     print_solve(what, elements, 32, links, relrad::expected_links(room_patches, row.threshold),
-                baseline, r.peak_mb, row.round);
+                baseline, r.peak_mb, subdivided);
   }
   std::string wavelengths = "400";
   for (int nm = 405; nm <= 715; nm += 5) {
