@@ -52,11 +52,41 @@ void vertex_range(const PatchMesh& mesh, const Block& per_face, Block& lo, Block
     }
 }
 
-// Vertex values of the columns in b (see reconstruct_vertices).
-Block reconstruct_block(const PatchMesh& mesh, const Block& b) {
-  Block v = vertex_average(mesh, b);
+// Per vertex, the area-weighted average of the corner rows (row 3 f + i: face f's corner i)
+// over the faces around it, and their smallest and largest value.
+Block corner_average(const PatchMesh& mesh, const Block& corner, Block& lo, Block& hi) {
+  Block sum = Block::Zero(mesh.vertex_count(), corner.cols());
+  lo = sum;
+  hi = sum;
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(mesh.vertex_count());
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const double a = mesh.area(f);
+    const auto t = mesh.triangle(f);
+    for (int i = 0; i < 3; ++i) {
+      const int v = t[i];
+      const auto c = corner.row(3 * static_cast<Eigen::Index>(f) + i);
+      sum.row(v) += a * c;
+      lo.row(v) = weight[v] > 0.0 ? Block(lo.row(v).cwiseMin(c)) : Block(c);
+      hi.row(v) = weight[v] > 0.0 ? Block(hi.row(v).cwiseMax(c)) : Block(c);
+      weight[v] += a;
+    }
+  }
+  for (int v = 0; v < mesh.vertex_count(); ++v)
+    if (weight[v] > 0.0) sum.row(v) /= weight[v];
+  return sum;
+}
+
+// Vertex values of the columns in b (see reconstruct_vertices); corner: empty, or b's corner
+// values (reconstruct_from_corners).
+Block reconstruct_block(const PatchMesh& mesh, const Block& b, const Block& corner) {
   Block lo, hi;
-  vertex_range(mesh, b, lo, hi);
+  Block v;
+  if (corner.size() > 0) {
+    v = corner_average(mesh, corner, lo, hi);
+  } else {
+    v = vertex_average(mesh, b);
+    vertex_range(mesh, b, lo, hi);
+  }
   Block residual(mesh.face_count(), b.cols());
   for (int step = 0; step < reconstruction_corrections; ++step) {
     for (int f = 0; f < mesh.face_count(); ++f) {
@@ -76,7 +106,19 @@ Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixX
   for (Eigen::Index c = 0; c < per_patch.cols(); c += kBlockColumns) {
     const Eigen::Index w = std::min<Eigen::Index>(kBlockColumns, per_patch.cols() - c);
     const Block b = per_patch.middleCols(c, w).cast<double>();
-    out.middleCols(c, w) = reconstruct_block(mesh, b).cast<float>();
+    out.middleCols(c, w) = reconstruct_block(mesh, b, Block()).cast<float>();
+  }
+  return out;
+}
+
+Eigen::MatrixXf reconstruct_from_corners(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
+                                         const Eigen::MatrixXf& corner) {
+  Eigen::MatrixXf out(mesh.vertex_count(), per_patch.cols());
+  for (Eigen::Index c = 0; c < per_patch.cols(); c += kBlockColumns) {
+    const Eigen::Index w = std::min<Eigen::Index>(kBlockColumns, per_patch.cols() - c);
+    const Block b = per_patch.middleCols(c, w).cast<double>();
+    const Block k = corner.middleCols(c, w).cast<double>();
+    out.middleCols(c, w) = reconstruct_block(mesh, b, k).cast<float>();
   }
   return out;
 }

@@ -26,4 +26,11 @@ inline constexpr int reconstruction_corrections = 1;
 /// sharp edges, so this never blurs across a crease. Vertices with no face get 0.
 Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch);
 
+/// The same from per-corner values (row 3 f + i: face f's corner i, as corner_gather.hpp
+/// gives them), whose mean over each face's three corners is its mean: each vertex starts from
+/// the area-weighted average of its faces' corner values, the correction steps follow, and
+/// the vertex is held between its corners' smallest and largest value.
+Eigen::MatrixXf reconstruct_from_corners(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
+                                         const Eigen::MatrixXf& corner);
+
 }  // namespace relrad

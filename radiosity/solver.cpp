@@ -28,6 +28,7 @@
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
 #include "radiosity/link_transport.hpp"
+#include "radiosity/corner_gather.hpp"
 #include "radiosity/node_open.hpp"
 #include "radiosity/reconstruct.hpp"
 
@@ -291,7 +292,7 @@ struct RoundMarks {
 void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOptions& options,
                  int round, RowMatrix& b, RowMatrix& h, SolverReport& report, Exits* exits,
                  const std::function<void(const char*, double)>& progress,
-                 RoundMarks* marks = nullptr) {
+                 RoundMarks* marks = nullptr, RowMatrix* corners = nullptr) {
   const PatchMesh& mesh = scene.mesh;
   const int n = mesh.face_count();
   const auto t_setup = Clock::now();
@@ -381,6 +382,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
       if (!iterate(scene, binned, *transport, pass_options, !last, b, h, report, progress_solve))
         throw_diverged(report);
     }
+    if (last && corners) *corners = corner_irradiance_change(mesh, tree, links, b);
     if (last && marks) {
       if (options.gradient_marks) marks->gradient = transport->patch_irradiance_gradient(b, n);
       if (options.penumbra_marks) marks->penumbra = transport->patch_penumbra_irradiance(b, n);
@@ -446,6 +448,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   report.emitted_w = binned.emitted_w;
 
   RowMatrix b = binned.emitted, h = RowMatrix::Zero(scene.mesh.face_count(), binned.emitted.cols());
+  RowMatrix corners;  // per face corner: its irradiance change (corner_gather.hpp), lit bins
   Exits exits{std::vector<double>(scene.mesh.face_count(), 0.0),
               std::vector<double>(scene.mesh.face_count(), 0.0)};
   if (scene.mesh.face_count() > 0 && binned.emitted_w > 0.0) {
@@ -462,7 +465,8 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       // Exits (escaped and back-absorbed power, for the report) only where the solve may end.
       RoundMarks inside;
       solve_round(scene, binned, final_pass ? options : coarse, round, b, h, report,
-                  final_pass ? &exits : nullptr, progress, more ? &inside : nullptr);
+                  final_pass ? &exits : nullptr, progress, more ? &inside : nullptr,
+                  options.corner_gather && final_pass ? &corners : nullptr);
       if (!more) break;
       const std::vector<double> within =
           variation_across(scene.mesh, inside.gradient, inside.penumbra,
@@ -478,7 +482,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
       for (unsigned char l : marks) added += l > 0 ? 1LL << (2 * l) : 0;
       if (added == 0 || scene.mesh.face_count() + added > options.max_elements) {
         if (!final_pass) solve_round(scene, binned, options, round + 1, b, h, report, &exits,
-                                     progress);
+                                     progress, nullptr, options.corner_gather ? &corners : nullptr);
         break;
       }
       RefinedMesh refined = refine_levels(scene.mesh, marks);
@@ -497,6 +501,7 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   const int n = mesh.face_count();
   b = spread_bins(b, lit, bins);
   h = spread_bins(h, lit, bins);
+  if (corners.rows() > 0) corners = spread_bins(corners, lit, bins);
   binned = bin_scene(scene);
 
   const Eigen::VectorXd width = binned.width.cast<double>();
@@ -518,7 +523,16 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
     reflected.row(i) = binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i));
   solution.reflected = reflected;
   progress("reconstruct", 0.0);
-  solution.vertex_reflected = reconstruct_vertices(mesh, solution.reflected);
+  if (corners.rows() == 3 * static_cast<Eigen::Index>(n)) {
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Index r = 3 * static_cast<Eigen::Index>(i) + k;
+        corners.row(r) = binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i) + corners.row(r));
+      }
+    solution.vertex_reflected = reconstruct_from_corners(mesh, solution.reflected, corners);
+  } else {
+    solution.vertex_reflected = reconstruct_vertices(mesh, solution.reflected);
+  }
   progress("reconstruct", 1.0);
   solution.scene = std::move(scene);
   report.total_seconds = seconds_since(t_start);

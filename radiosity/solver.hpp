@@ -96,6 +96,14 @@ struct SolverOptions {
   /// iteration diverges with these weights runs again without them
   /// (SolverReport::plain_push_passes).
   double enclosure_scale = 1.0;
+  /// What view shows (the vertex values) from each element's irradiance at its corners
+  /// (corner_gather.hpp: its patch-to-patch links' point form factors share its mean among
+  /// them) instead of from the element means alone (reconstruct.hpp). The element values do
+  /// not change. Measured Cornell box, error of what view shows: 0.0252 -> 0.0161 at 3,000
+  /// uniform patches, 0.0142 -> 0.0118 at 500 + 2 rounds, 0.0120 -> 0.0109 at 1,000 + one
+  /// round of 3 splits, 0.0102 -> 0.0100 at the example's settings; the classroom 0.0431 ->
+  /// 0.0428.
+  bool corner_gather = true;
   /// Element subdivision: up to refine_rounds times, after a round's solve, every element
   /// whose radiosity jumps to a neighbour's by more than element_epsilon (radiosity/
   /// element_marks.hpp) is split in four (mesh/refine.hpp), and the solve runs again from the
