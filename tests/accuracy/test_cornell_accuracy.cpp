@@ -90,10 +90,14 @@ fs::path reference_file() {
 // the file with the lit and clear_m columns (session 12; its noise 0.00137):
 // patch_count=1000: seed 1 0.0987, seeds 0.0987-0.0996.
 constexpr double element_error_bound = 0.101;
+// What view shows there, with the corner irradiances (session 19; 0.084 before them): seed 1
+// 0.0534, seeds 0.0529-0.0535.
+constexpr double view_error_bound = 0.0552;
 // patch_count=1000,refine_rounds=2 (about 6,400 elements: the area-weighted marks split
 // fewer than the 9,200 before): element values seed 1 0.0295, seeds 0.0294-0.0300 (bound by
 // the rule 0.0313); what view shows seed 1 0.0131, seeds 0.0124-0.0133 (by the rule 0.0158;
-// the bound stays at 0.015, set when it was 0.0125 at 9,200 elements).
+// the bound stays at 0.015, set when it was 0.0125 at 9,200 elements). With the corner
+// irradiances (session 19) view seed 1 0.0114, seeds 0.0108-0.0120: by the rule 0.0150 again.
 constexpr double refined_element_error_bound = 0.032;
 constexpr double refined_view_error_bound = 0.015;
 
@@ -117,6 +121,7 @@ TEST(CornellAccuracy, ElementErrorAt1000PatchesWithinBound) {
   // is up to 0.1 mm off a fine one), but more than 5% would mean a different geometry.
   EXPECT_LT(values.nearest_face, static_cast<int>(reference.points.size() / 20));
   EXPECT_LE(e, element_error_bound);
+  EXPECT_LE(relative_l2_error(reference, values.view), view_error_bound);
 }
 
 TEST(CornellAccuracy, SubdividedErrorWithinBound) {
