@@ -111,8 +111,9 @@ Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixX
   return out;
 }
 
-Eigen::MatrixXf reconstruct_from_corners(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
-                                         const Eigen::MatrixXf& corner) {
+Eigen::MatrixXf reconstruct_from_corners(
+    const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
+    const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& corner) {
   Eigen::MatrixXf out(mesh.vertex_count(), per_patch.cols());
   for (Eigen::Index c = 0; c < per_patch.cols(); c += kBlockColumns) {
     const Eigen::Index w = std::min<Eigen::Index>(kBlockColumns, per_patch.cols() - c);

@@ -30,7 +30,8 @@ Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixX
 /// gives them), whose mean over each face's three corners is its mean: each vertex starts from
 /// the area-weighted average of its faces' corner values, the correction steps follow, and
 /// the vertex is held between its corners' smallest and largest value.
-Eigen::MatrixXf reconstruct_from_corners(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
-                                         const Eigen::MatrixXf& corner);
+Eigen::MatrixXf reconstruct_from_corners(
+    const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
+    const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& corner);
 
 }  // namespace relrad

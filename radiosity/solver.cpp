@@ -499,9 +499,17 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
   }
   const PatchMesh& mesh = scene.mesh;
   const int n = mesh.face_count();
+  const bool with_corners = corners.rows() == 3 * static_cast<Eigen::Index>(n);
+  if (with_corners) {  // the corners' reflected radiosity, on the lit bins still
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Index r = 3 * static_cast<Eigen::Index>(i) + k;
+        corners.row(r) = binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i) + corners.row(r));
+      }
+    corners = spread_bins(corners, lit, bins);
+  }
   b = spread_bins(b, lit, bins);
   h = spread_bins(h, lit, bins);
-  if (corners.rows() > 0) corners = spread_bins(corners, lit, bins);
   binned = bin_scene(scene);
 
   const Eigen::VectorXd width = binned.width.cast<double>();
@@ -516,23 +524,23 @@ Solution solve_radiosity(Scene scene, const SolverOptions& options) {
 
   report.absorbed_w += report.absorbed_back_w;
 
+  // Each patches x bins matrix is freed once used: with the corners' 3 per patch and bin the
+  // reconstruction is the solve's last peak at thousands of bins (bench_memory).
+  b = RowMatrix();
   Solution solution;
   solution.emitted = binned.emitted;
-  RowMatrix reflected(n, bins);
-  for (int i = 0; i < n; ++i)
-    reflected.row(i) = binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i));
-  solution.reflected = reflected;
-  progress("reconstruct", 0.0);
-  if (corners.rows() == 3 * static_cast<Eigen::Index>(n)) {
+  {
+    RowMatrix reflected(n, bins);
     for (int i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Index r = 3 * static_cast<Eigen::Index>(i) + k;
-        corners.row(r) = binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i) + corners.row(r));
-      }
-    solution.vertex_reflected = reconstruct_from_corners(mesh, solution.reflected, corners);
-  } else {
-    solution.vertex_reflected = reconstruct_vertices(mesh, solution.reflected);
+      reflected.row(i) = binned.rho.row(mesh.material(i)).cwiseProduct(h.row(i));
+    h = RowMatrix();
+    solution.reflected = reflected;
   }
+  progress("reconstruct", 0.0);
+  solution.vertex_reflected = with_corners
+                                  ? reconstruct_from_corners(mesh, solution.reflected, corners)
+                                  : reconstruct_vertices(mesh, solution.reflected);
+  corners = RowMatrix();
   progress("reconstruct", 1.0);
   solution.scene = std::move(scene);
   report.total_seconds = seconds_since(t_start);

@@ -126,7 +126,7 @@ std::vector<MemoryItem> solve_memory(double patches, double vertices, double bin
       {"form-factor links (about " + std::to_string(std::llround(per_patch)) + " per patch, " +
            std::to_string(std::llround(bytes_per_link)) + " bytes each)",
        links * bytes_per_link, "meshing.patch_count"},
-      {"solver rows and corner irradiances (patches x bins x 7 floats)", patches * bins * 28.0, grid},
+      {"solver rows (patches x bins x 4 floats)", patches * bins * 16.0, grid},
       {"shadow-ray batches and the freed scratch the heap keeps for reuse", 24.0 * 1024 * 1024, ""},
   };
   std::vector<MemoryItem> writing{

@@ -54,7 +54,9 @@ inline constexpr double bytes_per_link = 81.0;
 
 /// A radiosity solve with `links` links and its solution file, as the larger of its two phases
 /// (what one holds is freed before the other peaks): the solve (links, bytes_per_link each;
-/// the solver's rows, 4 floats per patch and bin, and the corner irradiances, 3; 24 MB for the shadow-ray batches and the
+/// the solver's rows, 4 floats per patch and bin (the corner irradiances, 3 per patch and lit
+/// bin, come after the iterations and the matrices they replace are freed first: no peak of
+/// bench_memory rose by 1% with them); 24 MB for the shadow-ray batches and the
 /// freed scratch that keep_freed_heap_memory keeps, 5-7 MB of it) and the writing (the
 /// solution's and the VTK arrays: 11 floats per patch and bin, 2 per vertex and bin). Within
 /// 3-22% above the peaks bench_memory measures (Cornell box at 1k-10k patches and
