@@ -17,8 +17,8 @@ struct LinkSet;
 /// room's light it loses there is a cluster link's average), and the point form factor of a
 /// corner 1 mm before a large pane changes with which pane triangle lies under it. On the
 /// measured Cornell box, 1x made what view shows worse than without corners (0.0116 against
-/// 0.0102 at the example's settings), 1.5-3x all better, 4x lost half the gain at 3,000
-/// uniform patches (0.0192 against 0.0161 at 2x).
+/// 0.0102 at the example's settings), 1.5-3x better or the same on every row tried, 4x lost
+/// half the gain at 3,000 uniform patches (0.0192 against 0.0161 at 2x).
 inline constexpr double corner_gather_near_factor = 2.0;
 
 /// (3 x faces) x bins, row 3 f + i for corner i of face f (its triangle's i-th vertex): the

@@ -23,12 +23,12 @@
 #include "mesh/ray_engine.hpp"
 #include "mesh/refine.hpp"
 #include "radiosity/cluster_tree.hpp"
+#include "radiosity/corner_gather.hpp"
 #include "radiosity/element_marks.hpp"
 #include "radiosity/exit_rays.hpp"
 #include "radiosity/form_factor.hpp"
 #include "radiosity/hierarchy.hpp"
 #include "radiosity/link_transport.hpp"
-#include "radiosity/corner_gather.hpp"
 #include "radiosity/node_open.hpp"
 #include "radiosity/reconstruct.hpp"
 
