@@ -16,59 +16,23 @@ using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 // a few doubles per face and vertex whatever the bin count.
 constexpr int kBlockColumns = 8;
 
-// Per vertex, the area-weighted average of the rows of per_face over the faces around it.
+// The row of `values` that face f's corner i reads: per-face values (each corner its face's
+// row) or per-corner ones (row 3 f + i, corner_gather.hpp).
+using CornerRow = Eigen::Index (*)(int f, int i);
+Eigen::Index face_row(int f, int) { return f; }
+Eigen::Index corner_row(int f, int i) { return 3 * static_cast<Eigen::Index>(f) + i; }
+
+// Per vertex, the area-weighted average of the rows its faces' corners there read.
 // Accumulated in double, face by face in index order: deterministic and free of float drift.
-Block vertex_average(const PatchMesh& mesh, const Block& per_face) {
-  Block sum = Block::Zero(mesh.vertex_count(), per_face.cols());
-  Eigen::VectorXd weight = Eigen::VectorXd::Zero(mesh.vertex_count());
-  for (int f = 0; f < mesh.face_count(); ++f) {
-    const double a = mesh.area(f);
-    for (int v : mesh.triangle(f)) {
-      sum.row(v) += a * per_face.row(f);
-      weight[v] += a;
-    }
-  }
-  for (int v = 0; v < mesh.vertex_count(); ++v)
-    if (weight[v] > 0.0) sum.row(v) /= weight[v];
-  return sum;
-}
-
-// The smallest and largest value (per column) of the faces around each vertex; 0 for a vertex
-// with no face.
-void vertex_range(const PatchMesh& mesh, const Block& per_face, Block& lo, Block& hi) {
-  lo = Block::Zero(mesh.vertex_count(), per_face.cols());
-  hi = lo;
-  std::vector<bool> seen(mesh.vertex_count(), false);
-  for (int f = 0; f < mesh.face_count(); ++f)
-    for (int v : mesh.triangle(f)) {
-      if (seen[v]) {
-        lo.row(v) = lo.row(v).cwiseMin(per_face.row(f));
-        hi.row(v) = hi.row(v).cwiseMax(per_face.row(f));
-      } else {
-        lo.row(v) = per_face.row(f);
-        hi.row(v) = per_face.row(f);
-        seen[v] = true;
-      }
-    }
-}
-
-// Per vertex, the area-weighted average of the corner rows (row 3 f + i: face f's corner i)
-// over the faces around it, and their smallest and largest value.
-Block corner_average(const PatchMesh& mesh, const Block& corner, Block& lo, Block& hi) {
-  Block sum = Block::Zero(mesh.vertex_count(), corner.cols());
-  lo = sum;
-  hi = sum;
+Block vertex_average(const PatchMesh& mesh, const Block& values, CornerRow row) {
+  Block sum = Block::Zero(mesh.vertex_count(), values.cols());
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(mesh.vertex_count());
   for (int f = 0; f < mesh.face_count(); ++f) {
     const double a = mesh.area(f);
     const auto t = mesh.triangle(f);
     for (int i = 0; i < 3; ++i) {
-      const int v = t[i];
-      const auto c = corner.row(3 * static_cast<Eigen::Index>(f) + i);
-      sum.row(v) += a * c;
-      lo.row(v) = weight[v] > 0.0 ? Block(lo.row(v).cwiseMin(c)) : Block(c);
-      hi.row(v) = weight[v] > 0.0 ? Block(hi.row(v).cwiseMax(c)) : Block(c);
-      weight[v] += a;
+      sum.row(t[i]) += a * values.row(row(f, i));
+      weight[t[i]] += a;
     }
   }
   for (int v = 0; v < mesh.vertex_count(); ++v)
@@ -76,52 +40,71 @@ Block corner_average(const PatchMesh& mesh, const Block& corner, Block& lo, Bloc
   return sum;
 }
 
-// Vertex values of the columns in b (see reconstruct_vertices); corner: empty, or b's corner
-// values (reconstruct_from_corners).
-Block reconstruct_block(const PatchMesh& mesh, const Block& b, const Block& corner) {
-  Block lo, hi;
-  Block v;
-  if (corner.size() > 0) {
-    v = corner_average(mesh, corner, lo, hi);
-  } else {
-    v = vertex_average(mesh, b);
-    vertex_range(mesh, b, lo, hi);
+// The smallest and largest value (per column) of those rows at each vertex; 0 for a vertex
+// with no face.
+void vertex_range(const PatchMesh& mesh, const Block& values, CornerRow row, Block& lo, Block& hi) {
+  lo = Block::Zero(mesh.vertex_count(), values.cols());
+  hi = lo;
+  std::vector<bool> seen(mesh.vertex_count(), false);
+  for (int f = 0; f < mesh.face_count(); ++f) {
+    const auto t = mesh.triangle(f);
+    for (int i = 0; i < 3; ++i) {
+      const int v = t[i];
+      const auto value = values.row(row(f, i));
+      if (seen[v]) {
+        lo.row(v) = lo.row(v).cwiseMin(value);
+        hi.row(v) = hi.row(v).cwiseMax(value);
+      } else {
+        lo.row(v) = value;
+        hi.row(v) = value;
+        seen[v] = true;
+      }
+    }
   }
+}
+
+// Vertex values of the columns in b (see reconstruct_vertices), starting from `start` read as
+// `row` says: b itself per face, or b's corner values (reconstruct_from_corners).
+Block reconstruct_block(const PatchMesh& mesh, const Block& b, const Block& start, CornerRow row) {
+  Block v = vertex_average(mesh, start, row);
+  Block lo, hi;
+  vertex_range(mesh, start, row, lo, hi);
   Block residual(mesh.face_count(), b.cols());
   for (int step = 0; step < reconstruction_corrections; ++step) {
     for (int f = 0; f < mesh.face_count(); ++f) {
       const auto t = mesh.triangle(f);
       residual.row(f) = b.row(f) - (v.row(t[0]) + v.row(t[1]) + v.row(t[2])) / 3.0;
     }
-    v += vertex_average(mesh, residual);
+    v += vertex_average(mesh, residual, face_row);
     v = v.cwiseMax(lo).cwiseMin(hi);
   }
   return v;
 }
 
-}  // namespace
-
-Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch) {
+// reconstruct_block over per_patch's columns, kBlockColumns at a time.
+template <class Start>
+Eigen::MatrixXf reconstruct_columns(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
+                                    const Start& start, CornerRow row) {
   Eigen::MatrixXf out(mesh.vertex_count(), per_patch.cols());
   for (Eigen::Index c = 0; c < per_patch.cols(); c += kBlockColumns) {
     const Eigen::Index w = std::min<Eigen::Index>(kBlockColumns, per_patch.cols() - c);
     const Block b = per_patch.middleCols(c, w).cast<double>();
-    out.middleCols(c, w) = reconstruct_block(mesh, b, Block()).cast<float>();
+    const Block s = start.middleCols(c, w).template cast<double>();
+    out.middleCols(c, w) = reconstruct_block(mesh, b, s, row).cast<float>();
   }
   return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXf reconstruct_vertices(const PatchMesh& mesh, const Eigen::MatrixXf& per_patch) {
+  return reconstruct_columns(mesh, per_patch, per_patch, face_row);
 }
 
 Eigen::MatrixXf reconstruct_from_corners(
     const PatchMesh& mesh, const Eigen::MatrixXf& per_patch,
     const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& corner) {
-  Eigen::MatrixXf out(mesh.vertex_count(), per_patch.cols());
-  for (Eigen::Index c = 0; c < per_patch.cols(); c += kBlockColumns) {
-    const Eigen::Index w = std::min<Eigen::Index>(kBlockColumns, per_patch.cols() - c);
-    const Block b = per_patch.middleCols(c, w).cast<double>();
-    const Block k = corner.middleCols(c, w).cast<double>();
-    out.middleCols(c, w) = reconstruct_block(mesh, b, k).cast<float>();
-  }
-  return out;
+  return reconstruct_columns(mesh, per_patch, corner, corner_row);
 }
 
 }  // namespace relrad
