@@ -64,6 +64,10 @@ struct LinkOptions {
   /// radiosity its unblocked rays saw at their source ends (LinkSet::source_seen), weighted
   /// as the rays weigh in its form factor, for LinkTransport::shown_radiosity to set against.
   std::span<const double> patch_radiosity;
+  /// Per node, its push's unevenness (node_open_spread), or empty: a receiver's error estimate
+  /// is weighted by 1 + spread_factor x that, so enclosed parts get links of their own.
+  std::span<const double> node_spread;
+  double spread_factor = 0.0;
   /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
   /// Rays added to a link whose shadow rays are partly blocked (a penumbra): its visibility is

@@ -73,6 +73,10 @@ double LinkOracle::estimate(int n) const {
   return m_tree.node(n).max_emission + m_opt.b_ambient;
 }
 
+double LinkOracle::spread_weight(int receiver) const {
+  return m_opt.node_spread.empty() ? 1.0 : 1.0 + m_opt.spread_factor * m_opt.node_spread[receiver];
+}
+
 double LinkOracle::area_weight(const ClusterNode& receiver) const {
   if (!(m_opt.receiver_area_m2 > 0.0) || receiver.area >= m_opt.receiver_area_m2) return 1.0;
   return std::sqrt(receiver.area / m_opt.receiver_area_m2);
@@ -140,7 +144,7 @@ double LinkOracle::error(const ClusterNode& a, int ia, const ClusterNode& b, int
                        area_weight(a) * from_b;
   const double err_b = form_factor_bound(b, a) * estimate(ia) * b.max_reflectance * variation *
                        area_weight(b) * from_a;
-  return std::max(err_a, err_b);
+  return std::max(err_a * spread_weight(ia), err_b * spread_weight(ib));
 }
 
 }  // namespace relrad

@@ -46,6 +46,8 @@ class LinkOracle {
   double estimate(int n) const;
   /// LinkOptions::receiver_area_m2's weight of a receiver's error, in (0, 1].
   double area_weight(const ClusterNode& receiver) const;
+  /// LinkOptions::node_spread's weight of a receiver's error, >= 1.
+  double spread_weight(int receiver) const;
   /// The pair's error estimate both ways, W m^-2 (see LinkOptions::epsilon).
   double error(const ClusterNode& a, int ia, const ClusterNode& b, int ib, double d) const;
   PairAction split_larger(const ClusterNode& a, const ClusterNode& b) const;

@@ -32,4 +32,10 @@ double enclosure_weight(double open);
 std::vector<double> node_open_fractions(const ClusterTree& tree, const RayReach& reach,
                                         double covered_m, double scale);
 
+/// Per node, how unevenly its push would share a far link's light among its patches: the
+/// area-weighted mean absolute deviation of its leaves' weights (as above, at the node's own
+/// scale) over their mean, in [0, 1]; 0 for a leaf.
+std::vector<double> node_open_spread(const ClusterTree& tree, const RayReach& reach,
+                                     double covered_m, double scale);
+
 }  // namespace relrad

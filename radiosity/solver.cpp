@@ -309,8 +309,14 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
       reach.per > 0 && options.enclosure_scale > 0.0
           ? node_open_fractions(tree, reach, covered_m, options.enclosure_scale)
           : std::vector<double>{};
+  const std::vector<double> node_spread =
+      reach.per > 0 && options.spread_link_factor > 0.0
+          ? node_open_spread(tree, reach, covered_m, options.enclosure_scale)
+          : std::vector<double>{};
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
+  lo.node_spread = node_spread;
+  lo.spread_factor = options.spread_link_factor;
   lo.b_reference = reference_radiosity(scene, binned);
   lo.b_ambient = lo.b_reference * mean_reflectance(scene, binned);
   if (options.area_weighted_links) {

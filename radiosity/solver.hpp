@@ -96,6 +96,18 @@ struct SolverOptions {
   /// iteration diverges with these weights runs again without them
   /// (SolverReport::plain_push_passes).
   double enclosure_scale = 1.0;
+  /// Links into unevenly open clusters: a receiver's error estimate in the link oracle is
+  /// weighted by 1 + spread_link_factor x its push's unevenness (node_open_spread, in [0, 1]),
+  /// so a cluster whose parts are open to different degrees (a floor under a shelf and beside
+  /// it, a radiator's fins and the wall behind them) is split until its parts take links of
+  /// their own, whose shadow rays see what each part sees, instead of one push by open
+  /// fractions from all directions. 0: off (the default). More accuracy per link, not per
+  /// second: the classroom at its scene file's thresholds (seeds 1 / 2) 0.0428 / 0.0429 ->
+  /// 0.0391 / 0.0402 with 4 (17.6 M -> 21.6 M links, 1.29x the wall time, paired), which
+  /// tightened thresholds reach at about the same time (0.0397 at 1 / 1.05 of it). At the
+  /// classroom's tightest row it adds to them (0.0363 -> 0.0344). The Cornell box within its
+  /// seed noise. A floor under a plate 4 cm above it: its patches' L2 error 0.81 -> 0.46.
+  double spread_link_factor = 0.0;
   /// What view shows (the vertex values) from each element's irradiance at its corners
   /// (corner_gather.hpp: its patch-to-patch links' point form factors share its mean among
   /// them) instead of from the element means alone (reconstruct.hpp). The element values do

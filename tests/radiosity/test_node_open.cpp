@@ -108,11 +108,55 @@ TEST(NodeOpen, ACoveredFloorIsClosedAtItsClustersScaleTheOpenFloorBesideItIsOpen
   EXPECT_GT(open, 0);
 }
 
+// The spread is what tells the link oracle that one push cannot light a node's parts alike.
+TEST(NodeOpen, SpreadIsNoneOnTheOpenFloorAndLargeWhereCoveredAndOpenFloorMeet) {
+  const Scene scene = plate_scene(0.1);
+  const PatchMesh& m = scene.mesh;
+  const RayEngine engine(m);
+  const RayReach reach = ray_reach(m, engine, 64, 1);
+  const std::vector<double> none(m.face_count(), 0.0), rho(m.face_count(), 0.5);
+  const ClusterTree tree(m, none, rho, true);
+  const double covered_m = 0.003;
+  const std::vector<double> spread = node_open_spread(tree, reach, covered_m, 1.0);
+  int open = 0, mixed = 0;
+  for (int n = 0; n < tree.node_count(); ++n) {
+    const ClusterNode& node = tree.node(n);
+    EXPECT_GE(spread[n], 0.0) << n;
+    EXPECT_LE(spread[n], 1.0) << n;
+    if (node.leaf()) {
+      EXPECT_EQ(spread[n], 0.0) << "a leaf is one patch: " << n;
+      continue;
+    }
+    // From 0.2 m the open floor's patches weigh 1 and those under the plate's middle next to
+    // nothing (a ray must leave the 4 cm gap within 12 degrees of the floor): a node of half
+    // each deviates from its mean by about its mean.
+    if (node.radius < 0.2) continue;
+    const int side = side_of(tree, m, n);
+    if (side == 1) {
+      EXPECT_LT(spread[n], 1e-12) << n;  // to rounding: the mean of ones is 1 +- 1 ulp
+      ++open;
+    }
+    double covered_area = 0.0, open_area = 0.0;
+    for (int k = node.first; k < node.first + node.count; ++k) {
+      const int f = tree.order()[k];
+      if (m.surface(f) == 0) covered_area += m.area(f);
+      if (m.surface(f) == 1) open_area += m.area(f);
+    }
+    if (side == -1 && std::min(covered_area, open_area) > 0.25 * node.area) {
+      EXPECT_GT(spread[n], 0.4) << n;
+      ++mixed;
+    }
+  }
+  EXPECT_GT(open, 0);
+  EXPECT_GT(mixed, 0);
+}
+
 // Independent of the links: the part of a floor point's cosine measure that reaches the sky.
-double sky_fraction(const PatchMesh& m, const RayEngine& engine, const V& p, int rays) {
+double sky_fraction(const PatchMesh& m, const RayEngine& engine, const V& p, int rays,
+                    std::uint64_t stream = 0) {
   int hits = 0;
   for (int k = 0; k < rays; ++k) {
-    const double u1 = hash_uniform(7, k, 0, 0), u2 = hash_uniform(7, k, 0, 1);
+    const double u1 = hash_uniform(7, k, stream, 0), u2 = hash_uniform(7, k, stream, 1);
     const double r = std::sqrt(u1), phi = 2.0 * std::numbers::pi * u2;
     Ray ray;
     ray.origin = (p + V(0, 1e-6, 0)).cast<float>();
@@ -145,6 +189,7 @@ TEST(NodeOpen, TheFloorUnderAPlateGetsTheLightItsEdgesLetIn) {
   }
   SolverOptions options;
   options.refine_epsilon = 0.2;
+  options.spread_link_factor = 0.0;  // the weights alone (the spread: the next test)
   double error[2][2];
   for (int on = 0; on < 2; ++on) {
     options.enclosure_scale = on;
@@ -165,6 +210,64 @@ TEST(NodeOpen, TheFloorUnderAPlateGetsTheLightItsEdgesLetIn) {
   EXPECT_LT(error[1][0], 0.4);
   EXPECT_LT(std::abs(error[1][1]), 0.03);
   EXPECT_LT(std::abs(error[1][1]), std::abs(error[0][1]));
+}
+
+// Per patch of the two floor halves (surfaces 0 and 1), 0.5 x its direct irradiance: the mean
+// over 16 points spread over the triangle, each from 1024 cosine rays of its own stream
+// (W m^-2 per nm).
+std::vector<double> floor_reference(const PatchMesh& m, const RayEngine& engine) {
+  std::vector<double> ref(m.face_count(), 0.0);
+  for (int f = 0; f < m.face_count(); ++f) {
+    if (m.surface(f) > 1) continue;
+    const auto t = m.triangle(f);
+    for (int k = 0; k < 16; ++k) {
+      double u = hash_uniform(13, f, k, 0), v = hash_uniform(13, f, k, 1);
+      if (u + v > 1.0) u = 1.0 - u, v = 1.0 - v;
+      const V p = m.point(t[0]) + u * (m.point(t[1]) - m.point(t[0])) +
+                  v * (m.point(t[2]) - m.point(t[0]));
+      ref[f] += 0.5 * std::numbers::pi * sky_fraction(m, engine, p, 1024, 1 + 16 * f + k) / 16;
+    }
+  }
+  return ref;
+}
+
+// A link from the sky to a cluster that holds both covered and open floor is pushed down by
+// open fractions, one per patch from all directions; split where those are uneven
+// (SolverOptions::spread_link_factor), the covered floor's patches take the sky's light
+// through links of their own, whose rays see the gap at the plate's edge or not.
+TEST(NodeOpen, SpreadLinksLightTheCoveredFloorPatchByPatch) {
+  const Scene scene = plate_scene(0.1);
+  const PatchMesh& m = scene.mesh;
+  const std::vector<double> ref = floor_reference(m, RayEngine(m));
+  double l2[2][2], ratio[2][2];
+  for (int on = 0; on < 2; ++on) {
+    SolverOptions options;
+    options.refine_epsilon = 0.05;
+    options.spread_link_factor = on ? 4.0 : 0.0;
+    const Solution s = solve_radiosity(scene, options);
+    for (int half = 0; half < 2; ++half) {
+      double se = 0.0, sr = 0.0, mean = 0.0, mean_ref = 0.0;
+      for (int f = 0; f < m.face_count(); ++f) {
+        if (m.surface(f) != half) continue;
+        const double v = test::band_total(s.scene, s.reflected, f) / 300.0;  // 400-700 nm
+        se += m.area(f) * (v - ref[f]) * (v - ref[f]);
+        sr += m.area(f) * ref[f] * ref[f];
+        mean += m.area(f) * v;
+        mean_ref += m.area(f) * ref[f];
+      }
+      l2[on][half] = std::sqrt(se / sr);
+      ratio[on][half] = mean / mean_ref;
+    }
+  }
+  // Measured, seeds 1-4: the covered floor's relative L2 error over its patches 0.80-0.89
+  // without, 0.458-0.472 with the spread (mean 1.25-1.31 -> 1.026-1.069 of the reference); the
+  // open floor 0.041-0.053 -> 0.032-0.035. Bounds: seed 1 plus 3x the range over the seeds
+  // (0.458 + 3 x 0.014, 1.026 + 3 x 0.043). The reference's own noise: about 5% per covered
+  // patch (330 escaping rays of 16 x 1024 at a 2% open fraction), 0.06 of the L2 at most.
+  EXPECT_GT(l2[0][0], 0.7) << "the scene does not exercise the spread";
+  EXPECT_LT(l2[1][0], 0.50);
+  EXPECT_LT(std::abs(ratio[1][0] - 1.0), 0.155);
+  EXPECT_LT(l2[1][1], l2[0][1]);
 }
 
 }  // namespace

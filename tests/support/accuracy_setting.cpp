@@ -124,6 +124,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::open_push_rays),
       solver_key("enclosure_scale", "push weights: open beyond this x the pushing cluster's radius (0 off)",
                  &SolverOptions::enclosure_scale),
+      solver_key("spread_links", "receivers' link error x (1 + this x their push's unevenness) (0 off)",
+                 &SolverOptions::spread_link_factor),
       solver_key("corner_gather", "0/1: vertex values from the elements' corner irradiances",
                  &SolverOptions::corner_gather),
       solver_key("penumbra_rays", "rays added to a partly blocked link (0 off)",
