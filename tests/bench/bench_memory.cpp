@@ -23,6 +23,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "io/guards/resource_guard.hpp"
 #include "tests/support/cornell_variant.hpp"
 
@@ -122,14 +124,17 @@ int main(int argc, char** argv) {
     print_solve(what, elements, bins, links, relrad::expected_links(patches, eps), baseline, r.peak_mb);
     if (patches == 1000 && bins == 64) solution = out;
   }
-  // The room: the classroom example (its patch_count 40000, 32 bins) at two link thresholds,
+  // The room: the classroom example (its scene file's patch_count, 32 bins) at two link thresholds,
   // and with a subdivision round of up to three splits (the guard checks it with the elements
   // it makes; "up front" is then the meshing's patches only); the last row is the example's own
   // settings, with the emitters' links at their own threshold (which the up-front estimate
   // does not know of) and area-weighted links. Every row gives every accuracy option, so that
   // none comes from the scene's "solver" section.
   const std::string room = std::string(RELRAD_SOURCE_DIR) + "/examples/classroom/classroom.json";
-  const int room_patches = 40000;  // classroom.json's meshing.patch_count
+  std::ifstream room_file(room);
+  // The up-front estimate's patches: the scene file's own meshing.patch_count (// comments).
+  const int room_patches = nlohmann::json::parse(room_file, nullptr, true, true)
+                               .at("meshing").at("patch_count").get<int>();
   struct RoomRow {
     double threshold, emitter_threshold;
     bool area_links;

@@ -56,6 +56,14 @@ inline double band_total(const Scene& scene, const Eigen::MatrixXf& m, int row) 
   return s;
 }
 
+/// Emitted exitance of the first face of one surface, W m^-2 nm^-1 summed over bins (W m^-2):
+/// a lamp's, which emits alike over its faces.
+inline double surface_exitance(const Solution& s, int surface_index) {
+  for (int f = 0; f < s.scene.mesh.face_count(); ++f)
+    if (s.scene.mesh.surface(f) == surface_index) return band_total(s.scene, s.emitted, f);
+  return 0.0;
+}
+
 /// Area-weighted mean of (reflected + emitted) over the patches of one surface, W m^-2 nm^-1
 /// summed over bins (W m^-2).
 inline double surface_mean_radiosity(const Solution& s, int surface_index) {

@@ -38,10 +38,7 @@ struct ViewError {
 // per face: the interpolant of the vertex values (what view shows) against the closed form.
 ViewError floor_view_error(const Solution& sol) {
   const PatchMesh& m = sol.scene.mesh;
-  int lamp = -1;
-  for (int f = 0; f < m.face_count() && lamp < 0; ++f)
-    if (m.surface(f) == 1) lamp = f;
-  const double exitance = test::band_total(sol.scene, sol.emitted, lamp);
+  const double exitance = test::surface_exitance(sol, 1);  // the lamp's
   const auto exact = [&](const V& p) {
     return kFloorRho * exitance *
            test::rectangle_form_factor(p.x(), p.y(), kLampHeight, kLamp0, kLamp1, kLamp0, kLamp1);

@@ -49,10 +49,7 @@ Scene penumbra_scene() {
 // points per triangle).
 double floor_error(const Solution& sol) {
   const PatchMesh& m = sol.scene.mesh;
-  int lamp = -1;
-  for (int f = 0; f < m.face_count() && lamp < 0; ++f)
-    if (m.surface(f) == 1) lamp = f;
-  const double exitance = test::band_total(sol.scene, sol.emitted, lamp);
+  const double exitance = test::surface_exitance(sol, 1);  // the lamp's
   double num = 0.0, den = 0.0;
   constexpr int k = 6;
   for (int f = 0; f < m.face_count(); ++f) {
