@@ -74,6 +74,7 @@ struct Scratch {
   std::vector<int> blocked;
   std::vector<unsigned char> resplit;
   std::vector<unsigned char> redraw;  // per candidate: kept by the visibility test, cast again
+  std::vector<unsigned char> heavy;  // per candidate: LinkOptions::heavy_link_rays' choice
   // The candidates cast again (penumbra or redrawn; copies, in candidate order), their index in
   // the block, and what their second rays gave.
   std::vector<Candidate> extra;
@@ -185,18 +186,13 @@ bool gather_again(const std::vector<Candidate>& block, Scratch& scratch, Take ta
   return !scratch.extra.empty();
 }
 
-/// Penumbra rays: every candidate whose first rays were partly blocked and that is not split
-/// for its visibility gets `extra` more rays from another stream; its t becomes the mean over
-/// all k_total + extra rays (each batch's weights are normalised to its own count).
-void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
-                       const std::vector<Candidate>& block, int k_total, int extra,
-                       LinkSet& links, Scratch& scratch) {
-  if (extra <= 0) return;
-  if (!gather_again(block, scratch, [&](std::size_t c) {
-        return block[c].cached < 0.0 && !scratch.resplit[c] && scratch.blocked[c] > 0 &&
-               scratch.blocked[c] < block[c].count;
-      }))
-    return;
+/// More rays: every candidate for which take(c) holds gets `extra` more rays from another
+/// stream; its t becomes the mean over all k_total + extra rays (each batch's weights are
+/// normalised to its own count).
+template <typename Take>
+void add_rays(const Sampler& sampler, const RayEngine& engine, const std::vector<Candidate>& block,
+              int k_total, int extra, LinkSet& links, Scratch& scratch, Take take) {
+  if (extra <= 0 || !gather_again(block, scratch, take)) return;
   cast_candidates(sampler, engine, scratch.extra, extra, 1, scratch.penumbra_batch,
                   scratch.extra_t, scratch.extra_blocked, links);
   const double w1 = static_cast<double>(k_total) / (k_total + extra), w2 = 1.0 - w1;
@@ -204,6 +200,21 @@ void add_penumbra_rays(const Sampler& sampler, const RayEngine& engine,
     Weights& t = scratch.t[scratch.partial[i]];
     t = {w1 * t.ab + w2 * scratch.extra_t[i].ab, w1 * t.ba + w2 * scratch.extra_t[i].ba};
   }
+}
+
+/// Heavy rays (LinkOptions::heavy_link_rays) for the candidates marked heavy, then penumbra
+/// rays for the others whose first rays were partly blocked and that are not split for their
+/// visibility. The two sets are disjoint, so that each mean is over its own rays.
+void add_more_rays(const Sampler& sampler, const RayEngine& engine,
+                   const std::vector<Candidate>& block, int k_total, const LinkOptions& options,
+                   LinkSet& links, Scratch& scratch) {
+  add_rays(sampler, engine, block, k_total, options.heavy_link_rays, links, scratch,
+           [&](std::size_t c) { return scratch.heavy[c] != 0; });
+  add_rays(sampler, engine, block, k_total, options.penumbra_rays, links, scratch,
+           [&](std::size_t c) {
+             return block[c].cached < 0.0 && !scratch.resplit[c] && !scratch.heavy[c] &&
+                    scratch.blocked[c] > 0 && scratch.blocked[c] < block[c].count;
+           });
 }
 
 /// The candidates that the visibility test could have split but kept (their first rays all
@@ -241,19 +252,22 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                   LinkSet& links, Scratch& scratch,
                   bool keep, std::vector<PairCache::Entry>& cache,
                   const LinkOracle& oracle, double visibility_limit, std::vector<Pair>& again,
-                  int penumbra_rays, const ClassShareSource& classes,
-                  std::span<const double> patch_b) {
+                  const LinkOptions& options, const ClassShareSource& classes) {
+  const std::span<const double> patch_b = options.patch_radiosity;
+  const double heavy_limit = options.heavy_link_factor * options.epsilon * options.b_reference;
   const std::size_t n = block.size();
   if (scratch.shares.size() < n * kShareSlots) scratch.shares.resize(n * kShareSlots);
   cast_candidates(sampler, engine, block, k_total, 0, scratch.first, scratch.t, scratch.blocked,
                   links, &classes, &scratch.shares, patch_b, &scratch.seen);
   if (scratch.resplit.size() < n) scratch.resplit.resize(n);
   if (scratch.redraw.size() < n) scratch.redraw.resize(n);
+  if (scratch.heavy.size() < n) scratch.heavy.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t c = r.begin(); c != r.end(); ++c) {
                         scratch.resplit[c] = 0;
                         scratch.redraw[c] = 0;
+                        scratch.heavy[c] = 0;
                         if (block[c].cached >= 0.0) {
                           scratch.t[c] = {block[c].cached, block[c].cached};
                           continue;
@@ -261,6 +275,11 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                         const int blocked = scratch.blocked[c];
                         const bool cluster = !(tree.node(block[c].a).leaf() &&
                                                tree.node(block[c].b).leaf());
+                        // Chosen by the oracle's estimate alone, never by these rays: a
+                        // choice by their outcome would bias the mean (penumbra_rays).
+                        scratch.heavy[c] = options.heavy_link_rays > 0 && !cluster &&
+                                           block[c].count > 0 &&
+                                           oracle.pair_error(block[c].a, block[c].b) > heavy_limit;
                         // Whatever its first rays: a test that skipped pairs whose rays all
                         // fell on back-facing patches (count 0, common at per-class ends)
                         // kept them at 0 while the rest took fresh rays, which lost their
@@ -274,7 +293,7 @@ void finish_block(const Sampler& sampler, const RayEngine& engine, const Cluster
                       }
                     });
   redraw_kept(sampler, engine, tree, block, k_total, links, scratch, classes, patch_b);
-  add_penumbra_rays(sampler, engine, block, k_total, penumbra_rays, links, scratch);
+  add_more_rays(sampler, engine, block, k_total, options, links, scratch);
   // Output slots: two half-links per pair with a nonzero form factor, in candidate order.
   const std::size_t base = out.size(), cache_base = cache.size();
   std::size_t count = 0;
@@ -408,8 +427,8 @@ LinkSet build_links(const PatchMesh& mesh, const ClusterTree& tree, const RayEng
                           }
                         });
       finish_block(sampler, engine, tree, block, k_total, half, links, scratch,
-                   options.keep_pairs, links.pairs.entries, oracle, limit, again,
-                   options.penumbra_rays, classes, options.patch_radiosity);
+                   options.keep_pairs, links.pairs.entries, oracle, limit, again, options,
+                   classes);
       if (progress && round == 0) progress(0.1 + 0.9 * static_cast<double>(end) / pairs.size());
     }
     // Pairs split for their visibility go back through the oracle as their children.

@@ -76,6 +76,17 @@ struct LinkOptions {
   /// mottling once elements are a few pixels wide. 0: off (the default: on the Cornell box 12
   /// more rays moved the view error by -0.001 to +0.0006 at 15% more CPU, within seed noise).
   int penumbra_rays = 0;
+  /// Rays added to a leaf link whose error estimate exceeds heavy_link_factor x the link
+  /// threshold (epsilon * b_reference): the oracle would split it many times over, but both
+  /// ends are elements, so it carries one of the largest transports and its shadow rays' noise
+  /// is not averaged away by other links (a window frame's side a millimetre from the pane).
+  /// Chosen by the oracle's estimate, never by the first rays' outcome, so the mean over all
+  /// rays stays unbiased (penumbra_rays chooses by the outcome). 0: off.
+  int heavy_link_rays = 0;
+  /// The classroom (scene settings, 12 rays, seeds 1 / 2): 16 gives 0.0421 / 0.0416 against
+  /// 0.0428 / 0.0429 without, with 8% of the candidates heavy (21 M rays more than the 65 M);
+  /// at 1 (8 / 22 M candidates at 28 rays) about the same error at 1.18x the wall (paired).
+  double heavy_link_factor = 16.0;
   /// Leaf pairs: each shadow ray's visibility weighted by its point-to-point kernel
   /// (cos cos / r^2) rather than equally, times the exact unoccluded form factor.
   bool kernel_weighted_visibility = true;

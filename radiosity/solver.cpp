@@ -324,6 +324,7 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
   }
   lo.shadow_rays = options.shadow_rays;
   lo.penumbra_rays = options.penumbra_rays;
+  lo.heavy_link_rays = options.heavy_link_rays;
   lo.kernel_weighted_visibility = options.kernel_weighted_visibility;
   lo.variation_weighted = options.variation_weighted;
   lo.seed = options.seed;

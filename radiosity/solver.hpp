@@ -156,6 +156,11 @@ struct SolverOptions {
   /// More rays for a link whose shadow rays are partly blocked (LinkOptions::penumbra_rays;
   /// bench_accuracy key penumbra_rays).
   int penumbra_rays = 0;
+  /// More rays for a leaf link far above the link threshold (LinkOptions::heavy_link_rays;
+  /// bench_accuracy key heavy_link_rays). On by default: the classroom gains 0.0007-0.0013
+  /// of its view error for 1.02x its wall time; the Cornell box, with no such links to speak
+  /// of, is unchanged.
+  int heavy_link_rays = 12;
   /// Weight a leaf link's shadow rays by their kernels (LinkOptions::kernel_weighted_visibility).
   bool kernel_weighted_visibility = true;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 #include <vector>
 
 #include "mesh/ray_engine.hpp"
@@ -177,6 +180,54 @@ TEST(Hierarchy, LinkCheckSeesTheGrowingPairCountAndCanStopIt) {
     if (pairs > limit) throw Stop{};
   };
   EXPECT_THROW(build_links(r.mesh, *r.t.tree, r.engine, options, {}), Stop);
+}
+
+// Heavy links' extra rays (LinkOptions::heavy_link_rays), chosen by the oracle's estimate: each
+// heavy leaf link keeps its mean over seeds and loses most of its variance. Leaf links only,
+// keyed by (receiver, source); a link that a seed's rays all blocked counts as 0.
+TEST(Hierarchy, HeavyLinkRaysKeepEachLinksMeanAndCutItsNoise) {
+  const RoomLinks r;
+  LinkOptions plain = room_links(0.005);
+  plain.heavy_link_factor = 1.0;  // the small room has few links 16x above its threshold
+  plain.heavy_link_rays = 0;
+  LinkOptions heavy = plain;
+  heavy.heavy_link_rays = 28;
+  const LinkOracle oracle(*r.t.tree, plain);
+  const double limit = plain.heavy_link_factor * plain.epsilon * plain.b_reference;
+  const auto leaf_factors = [&](const LinkSet& links) {
+    std::map<std::pair<int, int>, double> out;
+    for (int n = 0; n < r.t.tree->node_count(); ++n)
+      for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
+        if (r.t.tree->node(n).leaf() && r.t.tree->node(links.source[k]).leaf() &&
+            oracle.pair_error(n, links.source[k]) > limit)
+          out[{n, links.source[k]}] = links.factor[k];
+    return out;
+  };
+  constexpr int seeds = 32;
+  std::map<std::pair<int, int>, std::array<double, 4>> stats;  // sum and sum of squares, both
+  for (int seed = 1; seed <= seeds; ++seed) {
+    plain.seed = heavy.seed = static_cast<std::uint64_t>(seed);
+    for (const auto& [key, f] : leaf_factors(build_links(r.mesh, *r.t.tree, r.engine, plain, {})))
+      (stats[key][0] += f, stats[key][1] += f * f);
+    for (const auto& [key, f] : leaf_factors(build_links(r.mesh, *r.t.tree, r.engine, heavy, {})))
+      (stats[key][2] += f, stats[key][3] += f * f);
+  }
+  ASSERT_GT(stats.size(), 50u);
+  // Per link: the variance over seeds of each build, and the difference of the two means.
+  double var_plain = 0.0, var_heavy = 0.0, diff = 0.0;
+  for (const auto& [key, s] : stats) {
+    const double mp = s[0] / seeds, mh = s[2] / seeds;
+    var_plain += s[1] / seeds - mp * mp;
+    var_heavy += s[3] / seeds - mh * mh;
+    diff += mh - mp;
+  }
+  ASSERT_GT(var_plain, 0.0) << "no heavy link has noisy rays: the test would be vacuous";
+  // 4 + 28 rays against 4: about 1/8 of the variance where the rays decide it (measured: 47,498
+  // links, 0.00154 -> 0.000274); 0.5 leaves room for links the rays barely change.
+  EXPECT_LT(var_heavy, 0.5 * var_plain);
+  // Unbiased: the summed means agree within 4 standard errors of their difference (the links'
+  // noise taken as independent; measured 0.017 of 292, the standard error 0.0075).
+  EXPECT_LT(std::abs(diff), 4.0 * std::sqrt((var_plain + var_heavy) / seeds));
 }
 
 }  // namespace

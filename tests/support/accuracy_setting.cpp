@@ -130,6 +130,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::corner_gather),
       solver_key("penumbra_rays", "rays added to a partly blocked link (0 off)",
                  &SolverOptions::penumbra_rays),
+      solver_key("heavy_link_rays", "rays added to a leaf link above 16x the link threshold (0 off)",
+                 &SolverOptions::heavy_link_rays),
       solver_key("kernel_visibility", "0/1: leaf links weight their shadow rays by the kernel",
                  &SolverOptions::kernel_weighted_visibility),
       solver_key("gradient_marks", "0/1: also split elements by their links' irradiance gradient",
