@@ -68,6 +68,10 @@ struct LinkOptions {
   /// is weighted by 1 + spread_factor x that, so enclosed parts get links of their own.
   std::span<const double> node_spread;
   double spread_factor = 0.0;
+  /// Per patch, a weight (> 0) by which, times its area, a cluster link's ray ends are drawn
+  /// among the cluster's patches, each ray's weight multiplied back by the cluster's mean
+  /// weight over the patch's (unbiased for any positive weights); empty: by area alone.
+  std::span<const double> sample_weight;
   /// Shadow rays per link (stratified point pairs between the two nodes).
   int shadow_rays = 4;
   /// Rays added to a link whose shadow rays are partly blocked (a penumbra): its visibility is

@@ -17,6 +17,26 @@ Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j) {
   return r;
 }
 
+Sampler::Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
+    : m_mesh(mesh), m_tree(tree), m_opt(options) {
+  if (options.sample_weight.empty()) return;
+  const std::vector<int>& order = tree.order();
+  m_weight_prefix.assign(order.size() + 1, 0.0);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    m_weight_prefix[k + 1] = m_weight_prefix[k] + mesh.area(order[k]) * options.sample_weight[order[k]];
+}
+
+std::pair<int, double> Sampler::sample_end(int n, double u) const {
+  if (m_weight_prefix.empty()) return {m_tree.sample_patch(n, u), 1.0};
+  const ClusterNode& node = m_tree.node(n);
+  const double lo = m_weight_prefix[node.first], total = m_weight_prefix[node.first + node.count] - lo;
+  const auto begin = m_weight_prefix.begin() + node.first + 1;
+  const auto end = m_weight_prefix.begin() + node.first + node.count;
+  const int k = static_cast<int>(std::upper_bound(begin, end, lo + u * total) - begin);
+  const int p = m_tree.order()[node.first + std::min(k, node.count - 1)];
+  return {p, total / (node.area * m_opt.sample_weight[p])};
+}
+
 void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass) const {
   const ClusterNode& a = m_tree.node(c.a);
   const ClusterNode& b = m_tree.node(c.b);
@@ -54,8 +74,8 @@ void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass)
                 leaf_b = b.leaf() ? corners(b.patch) : Corners{};
   for (int k = 0; k < k_total; ++k) {
     const int kb = (k + shift) % k_total;
-    const int i = a.leaf() ? a.patch : m_tree.sample_patch(c.a, (k + u(k, 0)) / k_total);
-    const int j = b.leaf() ? b.patch : m_tree.sample_patch(c.b, (kb + u(k, 1)) / k_total);
+    const auto [i, wi] = a.leaf() ? std::pair{a.patch, 1.0} : sample_end(c.a, (k + u(k, 0)) / k_total);
+    const auto [j, wj] = b.leaf() ? std::pair{b.patch, 1.0} : sample_end(c.b, (kb + u(k, 1)) / k_total);
     const Eigen::Vector3d p = a.leaf() ? sample_triangle_stratum(leaf_a[0], leaf_a[1],
                                                                  leaf_a[2], k, u(k, 2), u(k, 3))
                                        : point(i, u(k, 2), u(k, 3));
@@ -71,7 +91,7 @@ void Sampler::sample(Candidate& c, Ray* rays, Weights* g, int k_total, int pass)
       // Bounded (cluster_kernel): with 1 / (pi d^2), the classroom's wall and a box file
       // standing 1 mm before it, end points about 10 um apart, made one link's factor 6.6e8
       // and the iteration diverge. Beyond pi d^2 = disc_m2 nothing changes.
-      gk = cluster_kernel(ci, cj, d2, disc_m2) / k_total;
+      gk = cluster_kernel(ci, cj, d2, disc_m2) * wi * wj / k_total;
     } else if (m_opt.kernel_weighted_visibility) {
       // The ray's point-to-point kernel for now; normalised below.
       gk = ci > 0.0 && cj > 0.0 && d2 > 0.0 ? ci * cj / (d2 * d2) : 0.0;

@@ -60,8 +60,7 @@ Ray segment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, int i, int j);
 /// stream (deterministic for any thread count), with their transport weights.
 class Sampler {
  public:
-  Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options)
-      : m_mesh(mesh), m_tree(tree), m_opt(options) {}
+  Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptions& options);
 
   /// k_total rays of pair c into rays[0, k_total) with weights g (m^-2 per ray, see
   /// Candidate, each 1 / k_total of the pair's estimate); c.count = rays written. pass 0 is the
@@ -82,9 +81,15 @@ class Sampler {
     return sample_triangle(v[0], v[1], v[2], u1, u2);
   }
 
+  /// A patch of cluster n drawn with density A_p w_p / W_n (LinkOptions::sample_weight; by
+  /// area when it is empty), and the factor W_n / (A_n w_p) that keeps a ray's estimate
+  /// unbiased.
+  std::pair<int, double> sample_end(int n, double u) const;
+
   const PatchMesh& m_mesh;
   const ClusterTree& m_tree;
   const LinkOptions& m_opt;
+  std::vector<double> m_weight_prefix;  // tree order: prefix sums of A_p w_p, m^2
 };
 
 }  // namespace relrad::link_build

@@ -315,6 +315,15 @@ void solve_round(const Scene& scene, const BinnedScene& binned, const SolverOpti
           : std::vector<double>{};
   report.form_factor_seconds += seconds_since(t_setup);  // BVH and cluster tree builds
   LinkOptions lo;
+  // Cluster ends drawn by open fraction, floored at one open ray's worth so that every patch
+  // keeps a chance and the estimate stays unbiased.
+  std::vector<double> sample_weight;
+  if (options.open_sampling && options.open_push_rays > 0 && !open.empty()) {
+    const double floor = 1.0 / options.open_push_rays;
+    sample_weight.resize(open.size());
+    for (std::size_t i = 0; i < open.size(); ++i) sample_weight[i] = std::max(open[i], floor);
+    lo.sample_weight = sample_weight;
+  }
   lo.node_spread = node_spread;
   lo.spread_factor = options.spread_link_factor;
   lo.b_reference = reference_radiosity(scene, binned);

@@ -161,6 +161,11 @@ struct SolverOptions {
   /// of its view error for 1.02x its wall time; the Cornell box, with no such links to speak
   /// of, is unchanged.
   int heavy_link_rays = 12;
+  /// Draw a cluster link's ray ends among the cluster's patches by area times open fraction
+  /// (floored at 1 / open_push_rays), not by area alone, each ray weighted back: rays that
+  /// would end under a cover (a board behind its papers, a wall behind a shelf) go where the
+  /// light lands (LinkOptions::sample_weight; bench key open_sampling). Needs open_push_rays.
+  bool open_sampling = true;
   /// Weight a leaf link's shadow rays by their kernels (LinkOptions::kernel_weighted_visibility).
   bool kernel_weighted_visibility = true;
   /// Cosine-distributed rays per patch to measure the power escaping an open scene (and the

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <vector>
 
@@ -228,6 +229,50 @@ TEST(Hierarchy, HeavyLinkRaysKeepEachLinksMeanAndCutItsNoise) {
   // Unbiased: the summed means agree within 4 standard errors of their difference (the links'
   // noise taken as independent; measured 0.017 of 292, the standard error 0.0075).
   EXPECT_LT(std::abs(diff), 4.0 * std::sqrt((var_plain + var_heavy) / seeds));
+}
+
+// Cluster links' ray ends drawn by weight (LinkOptions::sample_weight, here arbitrary in [0.05,
+// 1.05]) and weighted back: each cluster link keeps its mean over seeds. Keyed by (receiver,
+// source), links with a cluster at either end; a link that a seed's rays all blocked counts 0.
+TEST(Hierarchy, WeightedClusterEndsKeepEachLinksMean) {
+  const RoomLinks r;
+  std::vector<double> weight(r.mesh.face_count());
+  for (int f = 0; f < r.mesh.face_count(); ++f) weight[f] = 0.05 + hash_uniform(5, f, 0, 0);
+  LinkOptions area = room_links(0.005);
+  LinkOptions weighted = area;
+  weighted.sample_weight = weight;
+  const auto cluster_factors = [&](const LinkSet& links) {
+    std::map<std::pair<int, int>, double> out;
+    for (int n = 0; n < r.t.tree->node_count(); ++n)
+      for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
+        if (!(r.t.tree->node(n).leaf() && r.t.tree->node(links.source[k]).leaf()))
+          out[{n, links.source[k]}] = links.factor[k];
+    return out;
+  };
+  constexpr int seeds = 32;
+  std::map<std::pair<int, int>, std::array<double, 4>> stats;  // sum and sum of squares, both
+  for (int seed = 1; seed <= seeds; ++seed) {
+    area.seed = weighted.seed = static_cast<std::uint64_t>(seed);
+    for (const auto& [key, f] : cluster_factors(build_links(r.mesh, *r.t.tree, r.engine, area, {})))
+      (stats[key][0] += f, stats[key][1] += f * f);
+    for (const auto& [key, f] : cluster_factors(build_links(r.mesh, *r.t.tree, r.engine, weighted, {})))
+      (stats[key][2] += f, stats[key][3] += f * f);
+  }
+  ASSERT_GT(stats.size(), 50u);
+  double var_area = 0.0, var_weighted = 0.0, diff = 0.0;
+  for (const auto& [key, s] : stats) {
+    const double ma = s[0] / seeds, mw = s[2] / seeds;
+    var_area += s[1] / seeds - ma * ma;
+    var_weighted += s[3] / seeds - mw * mw;
+    diff += mw - ma;
+  }
+  // Unbiased: the summed means agree within 4 standard errors of their difference (measured:
+  // 3,196 links summing to 3.98, 0.0034 apart, 4 standard errors 0.021; without the weights
+  // multiplied back they were 0.0143 apart, with 4 standard errors 0.0132).
+  EXPECT_LT(std::abs(diff), 4.0 * std::sqrt((var_area + var_weighted) / seeds));
+  // Not vacuous: the weights move the rays (these arbitrary ones, uncorrelated with what the
+  // rays see, raise the variance 0.00017 -> 0.00070).
+  EXPECT_NE(var_area, var_weighted);
 }
 
 }  // namespace

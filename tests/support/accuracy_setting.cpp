@@ -132,6 +132,8 @@ const std::vector<Key>& keys() {
                  &SolverOptions::penumbra_rays),
       solver_key("heavy_link_rays", "rays added to a leaf link above 16x the link threshold (0 off)",
                  &SolverOptions::heavy_link_rays),
+      solver_key("open_sampling", "0/1: cluster links' ray ends drawn by area x open fraction",
+                 &SolverOptions::open_sampling),
       solver_key("kernel_visibility", "0/1: leaf links weight their shadow rays by the kernel",
                  &SolverOptions::kernel_weighted_visibility),
       solver_key("gradient_marks", "0/1: also split elements by their links' irradiance gradient",
