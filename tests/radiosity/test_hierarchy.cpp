@@ -183,9 +183,48 @@ TEST(Hierarchy, LinkCheckSeesTheGrowingPairCountAndCanStopIt) {
   EXPECT_THROW(build_links(r.mesh, *r.t.tree, r.engine, options, {}), Stop);
 }
 
+/// Two builds' links over seeds 1..seeds, per link of `take` (receiver, source; a link that a
+/// seed's rays all blocked counts 0): the summed variances over seeds of each build's factors,
+/// and the difference of their summed means (b - a).
+struct SeedComparison {
+  std::size_t links = 0;
+  double var_a = 0.0, var_b = 0.0, diff = 0.0;
+  int seeds = 0;
+  /// 4 standard errors of diff, the links' noise taken as independent.
+  double four_se() const { return 4.0 * std::sqrt((var_a + var_b) / seeds); }
+};
+template <typename Take>
+SeedComparison compare_over_seeds(const RoomLinks& r, LinkOptions a, LinkOptions b, int seeds,
+                                  Take take) {
+  const auto factors = [&](const LinkSet& links) {
+    std::map<std::pair<int, int>, double> out;
+    for (int n = 0; n < r.t.tree->node_count(); ++n)
+      for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
+        if (take(n, links.source[k])) out[{n, links.source[k]}] = links.factor[k];
+    return out;
+  };
+  std::map<std::pair<int, int>, std::array<double, 4>> stats;  // sum and sum of squares, both
+  for (int seed = 1; seed <= seeds; ++seed) {
+    a.seed = b.seed = static_cast<std::uint64_t>(seed);
+    for (const auto& [key, f] : factors(build_links(r.mesh, *r.t.tree, r.engine, a, {})))
+      (stats[key][0] += f, stats[key][1] += f * f);
+    for (const auto& [key, f] : factors(build_links(r.mesh, *r.t.tree, r.engine, b, {})))
+      (stats[key][2] += f, stats[key][3] += f * f);
+  }
+  SeedComparison out;
+  out.links = stats.size();
+  out.seeds = seeds;
+  for (const auto& [key, s] : stats) {
+    const double ma = s[0] / seeds, mb = s[2] / seeds;
+    out.var_a += s[1] / seeds - ma * ma;
+    out.var_b += s[3] / seeds - mb * mb;
+    out.diff += mb - ma;
+  }
+  return out;
+}
+
 // Heavy links' extra rays (LinkOptions::heavy_link_rays), chosen by the oracle's estimate: each
-// heavy leaf link keeps its mean over seeds and loses most of its variance. Leaf links only,
-// keyed by (receiver, source); a link that a seed's rays all blocked counts as 0.
+// heavy leaf link keeps its mean over seeds and loses most of its variance.
 TEST(Hierarchy, HeavyLinkRaysKeepEachLinksMeanAndCutItsNoise) {
   const RoomLinks r;
   LinkOptions plain = room_links(0.005);
@@ -195,85 +234,39 @@ TEST(Hierarchy, HeavyLinkRaysKeepEachLinksMeanAndCutItsNoise) {
   heavy.heavy_link_rays = 28;
   const LinkOracle oracle(*r.t.tree, plain);
   const double limit = plain.heavy_link_factor * plain.epsilon * plain.b_reference;
-  const auto leaf_factors = [&](const LinkSet& links) {
-    std::map<std::pair<int, int>, double> out;
-    for (int n = 0; n < r.t.tree->node_count(); ++n)
-      for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
-        if (r.t.tree->node(n).leaf() && r.t.tree->node(links.source[k]).leaf() &&
-            oracle.pair_error(n, links.source[k]) > limit)
-          out[{n, links.source[k]}] = links.factor[k];
-    return out;
-  };
-  constexpr int seeds = 32;
-  std::map<std::pair<int, int>, std::array<double, 4>> stats;  // sum and sum of squares, both
-  for (int seed = 1; seed <= seeds; ++seed) {
-    plain.seed = heavy.seed = static_cast<std::uint64_t>(seed);
-    for (const auto& [key, f] : leaf_factors(build_links(r.mesh, *r.t.tree, r.engine, plain, {})))
-      (stats[key][0] += f, stats[key][1] += f * f);
-    for (const auto& [key, f] : leaf_factors(build_links(r.mesh, *r.t.tree, r.engine, heavy, {})))
-      (stats[key][2] += f, stats[key][3] += f * f);
-  }
-  ASSERT_GT(stats.size(), 50u);
-  // Per link: the variance over seeds of each build, and the difference of the two means.
-  double var_plain = 0.0, var_heavy = 0.0, diff = 0.0;
-  for (const auto& [key, s] : stats) {
-    const double mp = s[0] / seeds, mh = s[2] / seeds;
-    var_plain += s[1] / seeds - mp * mp;
-    var_heavy += s[3] / seeds - mh * mh;
-    diff += mh - mp;
-  }
-  ASSERT_GT(var_plain, 0.0) << "no heavy link has noisy rays: the test would be vacuous";
+  const SeedComparison c = compare_over_seeds(r, plain, heavy, 32, [&](int n, int s) {
+    return r.t.tree->node(n).leaf() && r.t.tree->node(s).leaf() && oracle.pair_error(n, s) > limit;
+  });
+  ASSERT_GT(c.links, 50u);
+  ASSERT_GT(c.var_a, 0.0) << "no heavy link has noisy rays: the test would be vacuous";
   // 4 + 28 rays against 4: about 1/8 of the variance where the rays decide it (measured: 47,498
   // links, 0.00154 -> 0.000274); 0.5 leaves room for links the rays barely change.
-  EXPECT_LT(var_heavy, 0.5 * var_plain);
-  // Unbiased: the summed means agree within 4 standard errors of their difference (the links'
-  // noise taken as independent; measured 0.017 of 292, the standard error 0.0075).
-  EXPECT_LT(std::abs(diff), 4.0 * std::sqrt((var_plain + var_heavy) / seeds));
+  EXPECT_LT(c.var_b, 0.5 * c.var_a);
+  // Unbiased: the summed means agree within 4 standard errors of their difference (measured
+  // 0.017 of 292, the standard error 0.0075).
+  EXPECT_LT(std::abs(c.diff), c.four_se());
 }
 
 // Cluster links' ray ends drawn by weight (LinkOptions::sample_weight, here arbitrary in [0.05,
-// 1.05]) and weighted back: each cluster link keeps its mean over seeds. Keyed by (receiver,
-// source), links with a cluster at either end; a link that a seed's rays all blocked counts 0.
+// 1.05]) and weighted back: each link with a cluster at either end keeps its mean over seeds.
 TEST(Hierarchy, WeightedClusterEndsKeepEachLinksMean) {
   const RoomLinks r;
   std::vector<double> weight(r.mesh.face_count());
   for (int f = 0; f < r.mesh.face_count(); ++f) weight[f] = 0.05 + hash_uniform(5, f, 0, 0);
-  LinkOptions area = room_links(0.005);
+  const LinkOptions area = room_links(0.005);
   LinkOptions weighted = area;
   weighted.sample_weight = weight;
-  const auto cluster_factors = [&](const LinkSet& links) {
-    std::map<std::pair<int, int>, double> out;
-    for (int n = 0; n < r.t.tree->node_count(); ++n)
-      for (long long k = links.offsets[n]; k < links.offsets[n + 1]; ++k)
-        if (!(r.t.tree->node(n).leaf() && r.t.tree->node(links.source[k]).leaf()))
-          out[{n, links.source[k]}] = links.factor[k];
-    return out;
-  };
-  constexpr int seeds = 32;
-  std::map<std::pair<int, int>, std::array<double, 4>> stats;  // sum and sum of squares, both
-  for (int seed = 1; seed <= seeds; ++seed) {
-    area.seed = weighted.seed = static_cast<std::uint64_t>(seed);
-    for (const auto& [key, f] : cluster_factors(build_links(r.mesh, *r.t.tree, r.engine, area, {})))
-      (stats[key][0] += f, stats[key][1] += f * f);
-    for (const auto& [key, f] : cluster_factors(build_links(r.mesh, *r.t.tree, r.engine, weighted, {})))
-      (stats[key][2] += f, stats[key][3] += f * f);
-  }
-  ASSERT_GT(stats.size(), 50u);
-  double var_area = 0.0, var_weighted = 0.0, diff = 0.0;
-  for (const auto& [key, s] : stats) {
-    const double ma = s[0] / seeds, mw = s[2] / seeds;
-    var_area += s[1] / seeds - ma * ma;
-    var_weighted += s[3] / seeds - mw * mw;
-    diff += mw - ma;
-  }
+  const SeedComparison c = compare_over_seeds(r, area, weighted, 32, [&](int n, int s) {
+    return !(r.t.tree->node(n).leaf() && r.t.tree->node(s).leaf());
+  });
+  ASSERT_GT(c.links, 50u);
   // Unbiased: the summed means agree within 4 standard errors of their difference (measured:
   // 3,196 links summing to 3.98, 0.0034 apart, 4 standard errors 0.021; without the weights
   // multiplied back they were 0.0143 apart, with 4 standard errors 0.0132).
-  EXPECT_LT(std::abs(diff), 4.0 * std::sqrt((var_area + var_weighted) / seeds));
+  EXPECT_LT(std::abs(c.diff), c.four_se());
   // Not vacuous: the weights move the rays (these arbitrary ones, uncorrelated with what the
   // rays see, raise the variance 0.00017 -> 0.00070).
-  EXPECT_NE(var_area, var_weighted);
+  EXPECT_NE(c.var_a, c.var_b);
 }
-
 }  // namespace
 }  // namespace relrad
