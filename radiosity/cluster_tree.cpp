@@ -140,12 +140,13 @@ int ClusterTree::class_of(int n, const Eigen::Vector3d& v) const {
   return best;
 }
 
-int ClusterTree::sample_patch(int n, double u) const {
+int ClusterTree::sample_patch(int n, double u, std::span<const double> prefix) const {
+  if (prefix.empty()) prefix = m_area_prefix;
   const ClusterNode& node = m_nodes[n];
-  const double lo = m_area_prefix[node.first];
-  const double target = lo + u * (m_area_prefix[node.first + node.count] - lo);
-  const auto begin = m_area_prefix.begin() + node.first + 1;
-  const auto end = m_area_prefix.begin() + node.first + node.count;
+  const double lo = prefix[node.first];
+  const double target = lo + u * (prefix[node.first + node.count] - lo);
+  const auto begin = prefix.begin() + node.first + 1;
+  const auto end = prefix.begin() + node.first + node.count;
   const int k = static_cast<int>(std::upper_bound(begin, end, target) - begin);
   return m_order[node.first + std::min(k, node.count - 1)];
 }

@@ -78,8 +78,9 @@ class ClusterTree {
   /// The class of classed node n (index into normal_classes(n)) closest to the unit normal v.
   int class_of(int n, const Eigen::Vector3d& v) const;
   /// The patch of node n holding area fraction u in [0, 1) of the node, in tree order: area-
-  /// weighted sampling, stratified when u is.
-  int sample_patch(int n, double u) const;
+  /// weighted sampling, stratified when u is. prefix (tree order, one more entry than
+  /// patches): prefix sums of other per-patch weights to sample by instead of the areas.
+  int sample_patch(int n, double u, std::span<const double> prefix = {}) const;
 
  private:
   int build(const PatchMesh& mesh, std::span<const double> emission,

@@ -89,7 +89,7 @@ struct LinkOptions {
   int heavy_link_rays = 0;
   /// The classroom (scene settings, 12 rays, seeds 1 / 2): 16 gives 0.0421 / 0.0416 against
   /// 0.0428 / 0.0429 without, with 8% of the candidates heavy (21 M rays more than the 65 M);
-  /// at 1 (8 / 22 M candidates at 28 rays) about the same error at 1.18x the wall (paired).
+  /// at 1 about the same error at 1.18x the wall (paired).
   double heavy_link_factor = 16.0;
   /// Leaf pairs: each shadow ray's visibility weighted by its point-to-point kernel
   /// (cos cos / r^2) rather than equally, times the exact unoccluded form factor.

@@ -29,11 +29,8 @@ Sampler::Sampler(const PatchMesh& mesh, const ClusterTree& tree, const LinkOptio
 std::pair<int, double> Sampler::sample_end(int n, double u) const {
   if (m_weight_prefix.empty()) return {m_tree.sample_patch(n, u), 1.0};
   const ClusterNode& node = m_tree.node(n);
-  const double lo = m_weight_prefix[node.first], total = m_weight_prefix[node.first + node.count] - lo;
-  const auto begin = m_weight_prefix.begin() + node.first + 1;
-  const auto end = m_weight_prefix.begin() + node.first + node.count;
-  const int k = static_cast<int>(std::upper_bound(begin, end, lo + u * total) - begin);
-  const int p = m_tree.order()[node.first + std::min(k, node.count - 1)];
+  const int p = m_tree.sample_patch(n, u, m_weight_prefix);
+  const double total = m_weight_prefix[node.first + node.count] - m_weight_prefix[node.first];
   return {p, total / (node.area * m_opt.sample_weight[p])};
 }
 
